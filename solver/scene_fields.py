@@ -1,0 +1,164 @@
+"""The scene's fields (physics.md §1): type, default, allowed range and the reason for it.
+
+One table, `FIELDS`, drives validation (`solver.scene.load_scene`), defaults, the dot paths
+that `apply_parameters` accepts and the factor picker (`SCENE_PARAMETERS`). Units are those
+the user writes: degrees, µm, mm, m/min.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+
+@dataclass(frozen=True)
+class Field:
+    kind: str  # "number" | "int" | "bool" | "choice" | "material" | "snapshots" | "number_or_null"
+    default: object
+    low: float | None = None
+    high: float | None = None
+    why: str = ""
+    choices: tuple = ()
+    low_open: bool = False
+
+
+TIERS = {"draft": 6, "standard": 10, "fine": 20}
+MIN_PARTICLES_PER_CHIP = 4
+SNAPSHOT_FIELDS = ("plastic_strain", "temperature", "von_mises", "pressure", "damage")
+
+FIELDS: dict[str, Field] = {
+    "material": Field("material", "Ti6Al4V-TANH-Niu2019"),
+    "tool.rake_deg": Field(
+        "number",
+        0.0,
+        -30.0,
+        45.0,
+        "rake angles beyond −30..45° are outside the validated tool model",
+    ),
+    "tool.clearance_deg": Field(
+        "number",
+        11.0,
+        1.0,
+        30.0,
+        "a clearance below 1° rubs the flank along the whole cut; above 30° the wedge is too weak to be a cutting tool",
+    ),
+    "tool.edge_radius_um": Field(
+        "number", 20.0, 0.0, 200.0, "edge radii above 200 µm are not cutting tools in this model"
+    ),
+    "cut.speed_m_min": Field(
+        "number",
+        120.0,
+        1.0,
+        3000.0,
+        "below 1 m/min the explicit run needs far too many steps; above 3000 m/min is beyond the material models' rate range",
+    ),
+    "cut.uncut_chip_thickness_mm": Field("number", 0.1, 0.005, 2.0, "h_uc between 5 µm and 2 mm"),
+    "cut.length_mm": Field("number", 0.5, 0.05, 20.0, "the cut must be 0.05–20 mm long"),
+    "cut.width_mm": Field(
+        "number",
+        1.0,
+        0.0,
+        1000.0,
+        "the width only scales N/mm to N and must be positive",
+        low_open=True,
+    ),
+    "friction": Field("number", 0.3, 0.0, 2.0, "the Coulomb coefficient must lie in 0..2"),
+    "resolution.particles_per_chip": Field(
+        "int",
+        10,
+        MIN_PARTICLES_PER_CHIP,
+        100,
+        "below 4 particles across h_uc the chip is not resolved (physics.md §1); above 100 use a shorter cut",
+    ),
+    "resolution.smoothing_ratio": Field(
+        "number",
+        1.5,
+        1.2,
+        2.0,
+        "h/dx must lie in 1.2–2.0 for a filled, stable cubic-spline support",
+    ),
+    "physics.thermal": Field("choice", "adiabatic", choices=("adiabatic", "conduction", "off")),
+    "physics.damage": Field("bool", False),
+    "physics.artificial_stress": Field("bool", True),
+    "physics.xsph": Field("bool", True),
+    "physics.density_reinit_interval": Field(
+        "int", 25, 0, 1000, "steps between MLS density re-initialisations (0 = never)"
+    ),
+    "physics.kernel_correction": Field("bool", True),
+    "physics.artificial_viscosity_alpha": Field(
+        "number", 1.0, 0.0, 5.0, "Monaghan α must lie in 0..5"
+    ),
+    "physics.artificial_viscosity_beta": Field(
+        "number", 1.0, 0.0, 5.0, "Monaghan β must lie in 0..5"
+    ),
+    "physics.contact_stiffness": Field(
+        "number", 1.0, 0.1, 1.0, "the penalty factor α_c must lie in 0.1–1 (physics.md §4)"
+    ),
+    "physics.cfl": Field(
+        "number", 0.3, 0.05, 0.5, "the CFL number must lie in 0.05–0.5 for a stable explicit step"
+    ),
+    "physics.eos": Field("choice", "linear", choices=("linear", "mie_gruneisen")),
+    "physics.freeze": Field("bool", True),
+    "output.snapshots": Field("snapshots", ("plastic_strain",), choices=SNAPSHOT_FIELDS),
+    "output.vtk": Field("bool", False),
+    "output.outlier_rule_um": Field(
+        "number",
+        0.5,
+        0.0,
+        1000.0,
+        "the nominal-line outlier threshold must be positive",
+        low_open=True,
+    ),
+    "output.nose_radius_mm": Field(
+        "number_or_null",
+        None,
+        0.0,
+        50.0,
+        "a tool nose radius must be positive (≤ 50 mm)",
+        low_open=True,
+    ),
+}
+
+SECTIONS = sorted({path.split(".")[0] for path in FIELDS if "." in path})
+TOP_LEVEL = sorted({path.split(".")[0] for path in FIELDS})
+
+
+def _picker(parameter, label, unit, low, high, kind="number"):
+    spec = FIELDS[parameter]
+    return {
+        "parameter": parameter,
+        "label": label,
+        "unit": unit,
+        "default": spec.default,
+        "min": low,
+        "max": high,
+        "kind": kind,
+        "limit_min": spec.low,
+        "limit_max": spec.high,
+    }
+
+
+def scene_parameters(card_names: list[str]) -> list[dict]:
+    """The scene fields a Taguchi factor may set, with ranges sensible for Ti-6Al-4V cuts.
+
+    `min`/`max` are the picker's suggested range; `limit_min`/`limit_max` what the scene
+    validator accepts.
+    """
+    return [
+        _picker("tool.rake_deg", "Rake angle", "deg", -10.0, 20.0),
+        _picker("tool.clearance_deg", "Clearance angle", "deg", 3.0, 15.0),
+        _picker("tool.edge_radius_um", "Edge radius", "µm", 0.0, 60.0),
+        _picker("cut.speed_m_min", "Cutting speed", "m/min", 20.0, 300.0),
+        _picker("cut.uncut_chip_thickness_mm", "Uncut chip thickness (feed)", "mm", 0.02, 0.3),
+        _picker("friction", "Friction coefficient", "", 0.0, 1.0),
+        {
+            "parameter": "material",
+            "label": "Material card",
+            "unit": "",
+            "default": FIELDS["material"].default,
+            "min": None,
+            "max": None,
+            "kind": "card",
+            "choices": list(card_names),
+        },
+        _picker("resolution.particles_per_chip", "Particles per chip thickness", "", 4, 20, "int"),
+    ]
