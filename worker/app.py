@@ -1,0 +1,79 @@
+"""The Celery application, configured from ``db.settings``.
+
+Solver tasks run in ``--pool solo`` workers (one process, one task at a time): Numba's threading
+layers are not safe across ``fork`` once they have started threads, and solo never forks.
+Scale by starting more worker processes, not more pool children.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+from celery import Celery
+
+from db.settings import Settings, get_settings
+
+TASK_QUEUE = "kerf"
+
+
+def celery_config(settings: Settings) -> dict[str, Any]:
+    """The Celery configuration for ``settings`` (broker, delivery guarantees, beat)."""
+    transport_options: dict[str, Any] = {}
+    if settings.broker_is_redis:
+        # A message not acked within the visibility timeout is handed to another worker: it must
+        # be longer than the longest run (the run's lease, not redelivery, handles dead workers).
+        transport_options["visibility_timeout"] = settings.visibility_timeout_s
+    elif settings.broker_url.startswith("sqla+"):
+        transport_options["polling_interval"] = 0.25
+    return {
+        "broker_url": settings.broker_url,
+        "result_backend": settings.result_backend,
+        "task_ignore_result": settings.result_backend is None,
+        "broker_transport_options": transport_options,
+        "broker_connection_retry_on_startup": True,
+        "broker_connection_max_retries": None,
+        # At-least-once delivery: ack after the task returned, requeue if the worker died.
+        "task_acks_late": True,
+        "task_reject_on_worker_lost": True,
+        "worker_prefetch_multiplier": 1,
+        "task_serializer": "json",
+        "result_serializer": "json",
+        "accept_content": ["json"],
+        "task_default_queue": TASK_QUEUE,
+        "task_track_started": False,
+        "worker_send_task_events": False,
+        "worker_hijack_root_logger": False,
+        "worker_redirect_stdouts": False,
+        "timezone": "UTC",
+        "enable_utc": True,
+        "beat_schedule": {
+            "kerf-maintenance": {
+                "task": "kerf.maintenance",
+                "schedule": settings.maintenance_seconds,
+                "options": {"expires": settings.maintenance_seconds},
+            }
+        },
+        "beat_schedule_filename": str(settings.data_dir / "celerybeat-schedule"),
+    }
+
+
+celery_app = Celery("kerf", include=["worker.tasks"])
+celery_app.conf.update(celery_config(get_settings()))
+
+
+def configure(settings: Settings | None = None) -> Celery:
+    """Reconfigure ``celery_app`` from ``settings`` (default: re-read the environment).
+
+    Drops pooled broker connections so the next send uses the new broker (tests switch between
+    the SQLite broker and Redis in one process).
+    """
+    settings = settings or get_settings()
+    pool = celery_app._pool
+    if pool is not None:
+        pool.force_close_all()
+    celery_app._pool = None
+    amqp = celery_app.__dict__.get("amqp")
+    if amqp is not None:
+        amqp._producer_pool = None
+    celery_app.conf.update(celery_config(settings))
+    return celery_app

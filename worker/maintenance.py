@@ -1,0 +1,156 @@
+"""The periodic maintenance beat runs every ``maintenance_seconds``: the reaper and schedules.
+
+Both are safe to run from several beats at once: each change is a conditional UPDATE (the
+reaper's on the lease, the schedule's compare-and-set on ``last_fired_at``) that only one
+caller wins, and only the winner sends messages or creates a study.
+"""
+
+from __future__ import annotations
+
+import logging
+from datetime import datetime
+from typing import Any
+
+from croniter import croniter
+from sqlalchemy import and_, select, update
+
+from db.models import Run, Schedule, utcnow
+from db.session import get_sessionmaker
+from db.settings import Settings, get_settings
+
+log = logging.getLogger(__name__)
+
+
+def reap_expired_leases(settings: Settings | None = None) -> dict[str, list[int]]:
+    """Runs ``running`` with an expired lease: back to ``queued`` and re-sent, or failed.
+
+    A run whose worker was lost ``max_attempts`` times is failed with diagnosis
+    ``"worker lost N times"`` (a run that kills its worker would otherwise loop forever).
+    """
+    from worker.studies import refresh_study_status
+    from worker.tasks import _send
+
+    settings = settings or get_settings()
+    maker = get_sessionmaker(settings.database_url)
+    now = utcnow()
+    requeued: list[int] = []
+    failed: list[int] = []
+    with maker() as session:
+        candidates = session.execute(
+            select(Run.id, Run.attempts, Run.lease_expires_at, Run.study_id).where(
+                Run.status == "running", Run.lease_expires_at < now
+            )
+        ).all()
+    for run_id, attempts, lease, study_id in candidates:
+        lost = attempts + 1
+        expired = and_(Run.id == run_id, Run.status == "running", Run.lease_expires_at == lease)
+        with maker.begin() as session:
+            if lost >= settings.max_attempts:
+                values: dict[str, Any] = {
+                    "status": "failed",
+                    "finished_at": now,
+                    "diagnosis": {
+                        "check": "worker_lost",
+                        "message": f"worker lost {lost} times",
+                        "attempts": lost,
+                    },
+                }
+            else:
+                values = {"status": "queued", "queued_at": now}
+            result = session.execute(
+                update(Run)
+                .where(expired)
+                .values(
+                    attempts=lost, lease_expires_at=None, worker_id=None, updated_at=now, **values
+                )
+                .execution_options(synchronize_session=False)
+            )
+            if result.rowcount != 1:
+                continue  # another reaper, or the worker renewed just now
+            if values["status"] == "queued":
+                _send(run_id)
+                requeued.append(run_id)
+            else:
+                refresh_study_status(session, study_id)
+                failed.append(run_id)
+    for run_id in requeued:
+        log.warning("run %s: worker lost, re-queued", run_id)
+    for run_id in failed:
+        log.error("run %s: worker lost %d times, failed", run_id, settings.max_attempts)
+    return {"requeued": requeued, "failed": failed}
+
+
+def next_due(cron: str, after: datetime) -> datetime:
+    """The first time strictly after ``after`` that ``cron`` fires (UTC)."""
+    return croniter(cron, after).get_next(datetime)
+
+
+def fire_due_schedules(settings: Settings | None = None, now: datetime | None = None) -> list[int]:
+    """Create and launch one study for every enabled schedule that is due; returns study ids.
+
+    A schedule is due when ``next_due_at <= now`` (a new schedule's ``next_due_at`` is filled
+    from its cron here first). The firing is a compare-and-set: ``UPDATE schedules SET
+    last_fired_at = now, next_due_at = next WHERE id = :id AND last_fired_at IS NOT DISTINCT
+    FROM :seen`` — two beats may race, one wins; the study is created in the same transaction
+    as the winning update, so a failure leaves the schedule due again, never half-fired.
+    """
+    from worker.studies import create_study
+    from worker.tasks import enqueue_study
+
+    settings = settings or get_settings()
+    maker = get_sessionmaker(settings.database_url)
+    now = now or utcnow()
+    created: list[int] = []
+    with maker.begin() as session:
+        for sched in session.scalars(
+            select(Schedule).where(Schedule.enabled.is_(True), Schedule.next_due_at.is_(None))
+        ):
+            base = sched.last_fired_at or sched.created_at
+            session.execute(
+                update(Schedule)
+                .where(Schedule.id == sched.id, Schedule.next_due_at.is_(None))
+                .values(next_due_at=next_due(sched.cron, base))
+                .execution_options(synchronize_session=False)
+            )
+    with maker() as session:
+        due = session.execute(
+            select(Schedule.id, Schedule.last_fired_at, Schedule.cron).where(
+                Schedule.enabled.is_(True), Schedule.next_due_at <= now
+            )
+        ).all()
+    for schedule_id, seen, cron in due:
+        seen_clause = (
+            Schedule.last_fired_at.is_(None) if seen is None else Schedule.last_fired_at == seen
+        )
+        try:
+            with maker.begin() as session:
+                result = session.execute(
+                    update(Schedule)
+                    .where(Schedule.id == schedule_id, Schedule.enabled.is_(True), seen_clause)
+                    .values(last_fired_at=now, next_due_at=next_due(cron, now))
+                    .execution_options(synchronize_session=False)
+                )
+                if result.rowcount != 1:
+                    continue  # another beat fired it
+                sched = session.get(Schedule, schedule_id)
+                template = dict(sched.template)
+                template.setdefault("name", sched.name)
+                template["name"] = f"{template['name']} {now:%Y-%m-%d %H:%M}"
+                study = create_study(session, template, settings=settings, schedule_id=schedule_id)
+                study_id = study.id
+        except Exception:
+            log.exception("schedule %s: could not create its study", schedule_id)
+            continue
+        enqueue_study(study_id)
+        created.append(study_id)
+    return created
+
+
+def run_maintenance(settings: Settings | None = None) -> dict[str, Any]:
+    settings = settings or get_settings()
+    reaped = reap_expired_leases(settings)
+    studies = fire_due_schedules(settings)
+    return {**reaped, "studies_created": studies}
+
+
+__all__ = ["fire_due_schedules", "next_due", "reap_expired_leases", "run_maintenance"]

@@ -1,0 +1,384 @@
+"""Executing one run: claim it, keep its lease alive, run the solver, store the result once.
+
+The run row is the unit of ownership. A task claims it with a conditional UPDATE (only from
+pending/queued, or from running with an expired lease): exactly one claimant wins. While the
+solver works, a heartbeat thread and the progress callback renew the lease; a worker that dies
+stops renewing and the reaper (``worker.maintenance``) returns the run to the queue. Every write
+after the claim is conditional on still owning the run, and the result is an upsert on
+(run, replicate): a duplicate delivery or a late zombie stores nothing twice.
+"""
+
+from __future__ import annotations
+
+import logging
+import os
+import socket
+import threading
+import time
+import uuid
+from datetime import timedelta
+from typing import Any
+
+from sqlalchemy import Engine, and_, func, or_, select, update
+from sqlalchemy.exc import DBAPIError, OperationalError
+from sqlalchemy.orm import Session
+
+from db.arrays import pack_arrays, pack_blobs
+from db.models import Observation, Run, RunResult, Study, utcnow
+from db.session import get_engine, get_sessionmaker
+from db.settings import Settings, get_settings
+from db.upsert import upsert
+
+log = logging.getLogger(__name__)
+
+
+class RunAbandoned(Exception):
+    """Raised from the progress callback: the run was cancelled or another worker owns it now."""
+
+
+def new_worker_id() -> str:
+    """Who holds a claim: host, process and a fresh token (a retry of the same task is new)."""
+    return f"{socket.gethostname()}:{os.getpid()}:{uuid.uuid4().hex[:8]}"
+
+
+def dot_path(data: Any, path: str) -> Any:
+    """``dot_path(result, "surface.ra_um")``: the value at a dot path, ``None`` when absent."""
+    for key in path.split("."):
+        if not isinstance(data, dict) or key not in data:
+            return None
+        data = data[key]
+    return data
+
+
+# --- claim and lease ---------------------------------------------------------------------
+
+
+def claim_run(session: Session, run_id: int, worker_id: str, settings: Settings) -> bool:
+    """Take the run if it is pending/queued or its holder's lease expired; one claimant wins."""
+    now = utcnow()
+    result = session.execute(
+        update(Run)
+        .where(
+            Run.id == run_id,
+            or_(
+                Run.status.in_(("pending", "queued")),
+                and_(Run.status == "running", Run.lease_expires_at < now),
+            ),
+        )
+        .values(
+            status="running",
+            worker_id=worker_id,
+            lease_expires_at=now + timedelta(seconds=settings.lease_seconds),
+            started_at=func.coalesce(Run.started_at, now),
+            diagnosis=None,
+            updated_at=now,
+        )
+        .execution_options(synchronize_session=False)
+    )
+    return result.rowcount == 1
+
+
+def _owned(run_id: int, worker_id: str) -> Any:
+    return and_(Run.id == run_id, Run.worker_id == worker_id, Run.status == "running")
+
+
+def renew_lease(
+    engine: Engine,
+    run_id: int,
+    worker_id: str,
+    lease_seconds: float,
+    progress: float | None = None,
+    eta_s: float | None = None,
+) -> bool:
+    """Extend the lease (and write progress) in its own short transaction; False if not owned."""
+    now = utcnow()
+    values: dict[str, Any] = {
+        "lease_expires_at": now + timedelta(seconds=lease_seconds),
+        "updated_at": now,
+    }
+    if progress is not None:
+        values["progress"] = min(max(float(progress), 0.0), 1.0)
+        values["eta_s"] = None if eta_s is None else max(float(eta_s), 0.0)
+    with engine.begin() as conn:
+        result = conn.execute(update(Run).where(_owned(run_id, worker_id)).values(**values))
+    return result.rowcount == 1
+
+
+class Heartbeat:
+    """Renews the run's lease every ``heartbeat_seconds`` from a daemon thread.
+
+    The solver's progress callback renews it too; the thread covers stretches between callbacks
+    (compilation on the first run, a slow step). ``lost`` turns True when the run is no longer
+    ours (cancelled, or the reaper gave it away), and the progress callback then stops the run.
+    """
+
+    def __init__(self, engine: Engine, run_id: int, worker_id: str, settings: Settings) -> None:
+        self.engine, self.run_id, self.worker_id = engine, run_id, worker_id
+        self.lease_seconds = settings.lease_seconds
+        self.interval_s = settings.heartbeat_seconds
+        self.lost = False
+        self._stop = threading.Event()
+        self._thread = threading.Thread(target=self._loop, name=f"lease-{run_id}", daemon=True)
+
+    def __enter__(self) -> Heartbeat:
+        self._thread.start()
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self._stop.set()
+        self._thread.join(timeout=self.interval_s + 5)
+
+    def _loop(self) -> None:
+        while not self._stop.wait(self.interval_s):
+            try:
+                if not renew_lease(self.engine, self.run_id, self.worker_id, self.lease_seconds):
+                    self.lost = True
+                    return
+            except (OperationalError, DBAPIError) as exc:  # a blip: the lease has slack
+                log.warning("run %s: lease renewal failed: %s", self.run_id, exc)
+
+
+class ProgressReporter:
+    """The solver's ``progress(fraction, info)`` callback: throttled writes, stops when lost."""
+
+    def __init__(
+        self,
+        heartbeat: Heartbeat,
+        replicate_index: int,
+        replicate_total: int,
+        min_interval_s: float,
+    ) -> None:
+        self.heartbeat = heartbeat
+        self.index, self.total = replicate_index, replicate_total
+        self.min_interval_s = min_interval_s
+        self._last_write = 0.0
+
+    def __call__(self, fraction: float, info: dict[str, Any] | None = None) -> None:
+        hb = self.heartbeat
+        if hb.lost:
+            raise RunAbandoned(f"run {hb.run_id} is no longer owned by {hb.worker_id}")
+        now = time.monotonic()
+        if now - self._last_write < self.min_interval_s:
+            return
+        self._last_write = now
+        overall = (self.index + min(max(float(fraction), 0.0), 1.0)) / self.total
+        eta = (info or {}).get("eta_s")
+        try:
+            owned = renew_lease(
+                hb.engine, hb.run_id, hb.worker_id, hb.lease_seconds, progress=overall, eta_s=eta
+            )
+        except (OperationalError, DBAPIError) as exc:
+            log.warning("run %s: progress write failed: %s", hb.run_id, exc)
+            return
+        if not owned:
+            hb.lost = True
+            raise RunAbandoned(f"run {hb.run_id} is no longer owned by {hb.worker_id}")
+
+
+# --- store -------------------------------------------------------------------------------
+
+
+def _result_row(run_id: int, replicate: int, result: Any, worker_id: str) -> dict[str, Any]:
+    data = result.to_dict()
+    scene = data.pop("scene", None)
+    snapshots = dict(getattr(result, "snapshots", None) or {})
+    main_snapshot = snapshots.get("plastic_strain") or next(iter(snapshots.values()), None)
+    return {
+        "run_id": run_id,
+        "replicate": replicate,
+        "tier": data.get("tier"),
+        "fc_n_per_mm": dot_path(data, "forces.fc_n_per_mm"),
+        "ft_n_per_mm": dot_path(data, "forces.ft_n_per_mm"),
+        "ra_um": dot_path(data, "surface.ra_um"),
+        "rz_um": dot_path(data, "surface.rz_um"),
+        "chip_thickness_mm": dot_path(data, "chip.thickness_mm"),
+        "shear_angle_deg": dot_path(data, "chip.shear_angle_deg"),
+        "max_chip_k": dot_path(data, "temperatures.max_chip_k"),
+        "particles": dot_path(data, "health.particles"),
+        "steps": dot_path(data, "health.steps"),
+        "wall_s": dot_path(data, "health.wall_s"),
+        "result": data,
+        "scene": scene,
+        "series_npz": pack_arrays(getattr(result, "series", None)),
+        "profile_npz": pack_arrays(getattr(result, "profile", None)),
+        "snapshot_png": main_snapshot,
+        "snapshots_npz": pack_blobs(snapshots),
+        "worker_id": worker_id,
+        "created_at": utcnow(),
+    }
+
+
+def store_result(
+    session: Session,
+    run_id: int,
+    replicate: int,
+    result: Any,
+    response_output: str,
+    worker_id: str,
+) -> float | None:
+    """Upsert the replicate's result and its simulated observation; returns the value.
+
+    Both rows are keyed by (run, replicate[, source]): storing the same replicate twice leaves
+    one result and one observation.
+    """
+    row = _result_row(run_id, replicate, result, worker_id)
+    upsert(session, RunResult, row, ["run_id", "replicate"])
+    value = dot_path(row["result"], response_output)
+    if value is not None:
+        upsert(
+            session,
+            Observation,
+            {
+                "run_id": run_id,
+                "replicate": replicate,
+                "value": float(value),
+                "source": "simulated",
+                "entered_by": f"worker {worker_id}",
+                "entered_at": utcnow(),
+            },
+            ["run_id", "replicate", "source"],
+        )
+    return value
+
+
+# --- the task body -----------------------------------------------------------------------
+
+
+def _still_owned(session: Session, run_id: int, worker_id: str, settings: Settings) -> bool:
+    now = utcnow()
+    result = session.execute(
+        update(Run)
+        .where(_owned(run_id, worker_id))
+        .values(lease_expires_at=now + timedelta(seconds=settings.lease_seconds), updated_at=now)
+        .execution_options(synchronize_session=False)
+    )
+    return result.rowcount == 1
+
+
+def _finish(session: Session, run_id: int, worker_id: str, **values: Any) -> bool:
+    now = utcnow()
+    values.setdefault("finished_at", now)
+    result = session.execute(
+        update(Run)
+        .where(_owned(run_id, worker_id))
+        .values(lease_expires_at=None, updated_at=now, **values)
+        .execution_options(synchronize_session=False)
+    )
+    return result.rowcount == 1
+
+
+def _scene_for(study: Study, run: Run) -> dict[str, Any]:
+    import solver
+
+    overrides = {
+        f.parameter: run.levels[f.name]
+        for f in study.factors
+        if f.parameter and f.name in run.levels
+    }
+    return solver.apply_parameters(study.base_scene or {}, overrides)
+
+
+def execute_run(
+    run_id: int,
+    replicate: int | None = None,
+    *,
+    worker_id: str | None = None,
+    settings: Settings | None = None,
+) -> str:
+    """Claim run ``run_id`` and simulate its missing replicates (or only ``replicate``).
+
+    Returns what happened: ``"done"``, ``"failed"``, ``"cancelled"``, ``"abandoned"`` (lost the
+    run to cancellation or another worker mid-way) or ``"skipped"`` (not claimable: somebody
+    else holds it, or it is finished). Physics failures end in ``"failed"`` and are not raised;
+    database and broker errors are raised for the task to retry.
+    """
+    import solver
+
+    settings = settings or get_settings()
+    worker_id = worker_id or new_worker_id()
+    engine = get_engine(settings.database_url)
+    maker = get_sessionmaker(settings.database_url)
+
+    with maker.begin() as session:
+        if not claim_run(session, run_id, worker_id, settings):
+            return "skipped"
+    with maker() as session:
+        run = session.get(Run, run_id)
+        study = run.study
+        done = set(session.scalars(select(RunResult.replicate).where(RunResult.run_id == run_id)))
+        wanted = [replicate] if replicate else list(range(1, run.replicate_count + 1))
+        todo = [r for r in wanted if r not in done]
+        response_output, tier = study.response_output, study.tier
+        scene_dict = _scene_for(study, run)
+        study_id, replicate_count = study.id, run.replicate_count
+
+    outcome = "done"
+    diagnosis: dict[str, Any] | None = None
+    with Heartbeat(engine, run_id, worker_id, settings) as heartbeat:
+        try:
+            scene = solver.load_scene(scene_dict, tier=tier, max_particles=settings.max_particles)
+            for index, rep in enumerate(todo):
+                reporter = ProgressReporter(
+                    heartbeat, index, len(todo), settings.progress_min_interval_s
+                )
+                result = solver.simulate(scene, progress=reporter)
+                with maker.begin() as session:
+                    # Renewing first locks the row (PostgreSQL) and proves we still own it;
+                    # a non-owner returns here and stores nothing.
+                    if not _still_owned(session, run_id, worker_id, settings):
+                        return "abandoned"
+                    value = store_result(session, run_id, rep, result, response_output, worker_id)
+                if value is None:
+                    outcome = "failed"
+                    diagnosis = {
+                        "check": "response",
+                        "message": f"the result has no value at {response_output!r}",
+                    }
+                    break
+        except RunAbandoned:
+            with maker.begin() as session:
+                status = session.scalar(select(Run.status).where(Run.id == run_id))
+            return "cancelled" if status == "cancelled" else "abandoned"
+        except solver.InstabilityError as exc:
+            outcome = "failed"
+            diagnosis = dict(exc.diagnosis or {}) or {"check": "instability", "message": str(exc)}
+        except (solver.SceneError, solver.CardError) as exc:
+            outcome = "failed"
+            diagnosis = {"check": "scene", "field": exc.field, "message": str(exc)}
+        except solver.SolverError as exc:
+            outcome = "failed"
+            diagnosis = {"check": "solver", "message": str(exc)}
+        except (OperationalError, DBAPIError, ConnectionError):
+            _release(maker, run_id, worker_id)
+            raise
+        except Exception as exc:  # a bug is deterministic: retrying would loop forever
+            log.exception("run %s: unexpected error", run_id)
+            outcome = "failed"
+            diagnosis = {"check": "error", "message": f"{type(exc).__name__}: {exc}"}
+
+    with maker.begin() as session:
+        values: dict[str, Any] = {"status": outcome, "diagnosis": diagnosis}
+        if outcome == "done":
+            values.update(progress=1.0, eta_s=0.0)
+        if not _finish(session, run_id, worker_id, **values):
+            status = session.scalar(select(Run.status).where(Run.id == run_id))
+            return "cancelled" if status == "cancelled" else "abandoned"
+    from worker.studies import refresh_study_status
+
+    with maker.begin() as session:
+        refresh_study_status(session, study_id)
+    log.info("run %s (%d replicates): %s", run_id, replicate_count, outcome)
+    return outcome
+
+
+def _release(maker: Any, run_id: int, worker_id: str) -> None:
+    """Best effort after an infrastructure error: hand the run back so a retry can claim it."""
+    try:
+        with maker.begin() as session:
+            session.execute(
+                update(Run)
+                .where(_owned(run_id, worker_id))
+                .values(status="queued", lease_expires_at=None, worker_id=None)
+            )
+    except Exception as exc:  # the database is the thing that failed: the lease will expire
+        log.warning("run %s: could not release after an error: %s", run_id, exc)
