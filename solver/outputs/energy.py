@@ -1,0 +1,54 @@
+"""The energy ledger of one run (physics.md §6), per mm of width.
+
+The driver records changes since t = 0, per metre of width (J/m):
+W_tool (work the tool did on the workpiece, ∫ −F_tool·v_tool dt counted positive when the tool
+pushes material), ΔKE, ΔIE (the particles' internal energy — it already contains the plastic
+work and the viscous heating, which are also recorded separately as a breakdown),
+W_friction (work of the friction forces at the tool–workpiece interface not given to the
+particles) and E_contact (energy held by the penalty contact springs).
+
+dissipated = W_friction + E_contact: the energy the tool put in that ends neither as kinetic
+nor as internal energy of the particles.
+
+balance error (%) = 100 · (W_tool − (ΔKE + ΔIE + dissipated)) / W_tool,
+None when W_tool is not positive (no cutting work to compare with). J/m ÷ 1000 → J/mm.
+"""
+
+from __future__ import annotations
+
+import math
+
+
+def _finite(value) -> float | None:
+    try:
+        v = float(value)
+    except (TypeError, ValueError):
+        return None
+    return v if math.isfinite(v) else None
+
+
+def energy_ledger(energy_j_per_m: dict) -> dict:
+    """The energy group of RunResult from the driver's `record["energy"]`."""
+    e = {k: _finite(v) for k, v in (energy_j_per_m or {}).items()}
+    tool = e.get("tool_work_j_per_m")
+    internal = e.get("internal_j_per_m")
+    kinetic = e.get("kinetic_j_per_m")
+    dissipated = (e.get("friction_work_j_per_m") or 0.0) + (e.get("contact_j_per_m") or 0.0)
+    balance = None
+    if tool is not None and tool > 0 and internal is not None and kinetic is not None:
+        balance = 100.0 * (tool - (kinetic + internal + dissipated)) / tool
+
+    def per_mm(v: float | None) -> float | None:
+        return None if v is None else v / 1000.0
+
+    return {
+        "tool_work_j_per_mm": per_mm(tool),
+        "internal_j_per_mm": per_mm(internal),
+        "kinetic_j_per_mm": per_mm(kinetic),
+        "dissipated_j_per_mm": per_mm(dissipated),
+        "balance_error_pct": balance,
+        "plastic_work_j_per_mm": per_mm(e.get("plastic_work_j_per_m")),
+        "viscous_j_per_mm": per_mm(e.get("viscous_j_per_m")),
+        "friction_work_j_per_mm": per_mm(e.get("friction_work_j_per_m")),
+        "contact_j_per_mm": per_mm(e.get("contact_j_per_m")),
+    }
