@@ -1,0 +1,112 @@
+"""N time steps in one compiled call (physics.md §7): the step loop with no Python in it.
+
+The driver calls `run_chunk` about a hundred times per cut (≈ 1 % of the cut each) and does its
+checks, progress and particle reordering in between. Per step: bin + gather neighbours, MLS
+density re-initialisation every `O_REINIT` steps, gradient pass, force pass, tool contact,
+update, tool motion, new Δt. Every step writes one row of the force/time buffers.
+"""
+
+from numba import njit
+
+from solver import contact as ct
+from solver import step as st
+from solver import tool as tl
+from solver.density_reinit import reinitialise_density
+from solver.neighbours import bin_particles, gather_neighbours
+from solver.timestep import stable_dt
+
+# clock = float64 [t, dt, steps, initial dt]
+C_T = 0
+C_DT = 1
+C_STEP = 2
+C_DT0 = 3
+
+# why run_chunk returned
+DONE = 0  # reached t_stop
+BUFFER_FULL = 1
+LOST = 2  # a particle left the neighbour grid
+NEIGHBOUR_OVERFLOW = 3
+DT_COLLAPSE = 4  # Δt below 1e-3 of the initial one, or not finite
+DT_COLLAPSE_RATIO = 1e-3
+
+
+@njit(cache=True, fastmath=False)
+def run_chunk(
+    state,
+    work,
+    temp,
+    dmg,
+    grid,
+    cell_start,
+    cell_count,
+    cell_particles,
+    particle_cell,
+    nbr,
+    nnb,
+    mat,
+    opts,
+    tool,
+    ledger,
+    penetration,
+    clock,
+    t_stop,
+    buf_t,
+    buf_fc,
+    buf_ft,
+    buf_dt,
+):
+    """Advance until clock[C_T] ≥ t_stop; returns (steps done, reason)."""
+    h = opts[st.O_H]
+    reinit = int(opts[st.O_REINIT])
+    contact_on = opts[st.O_CONTACT] != 0.0
+    s = 0
+    while clock[C_T] < t_stop:
+        if s >= buf_t.shape[0]:
+            return s, BUFFER_FULL
+        dt = clock[C_DT]
+        lost = bin_particles(state, grid, cell_start, cell_count, cell_particles, particle_cell)
+        if lost > 0:
+            return s, LOST
+        most = gather_neighbours(
+            state, grid, h, cell_start, cell_particles, particle_cell, nbr, nnb
+        )
+        if most > nbr.shape[1]:
+            return s, NEIGHBOUR_OVERFLOW
+        step = int(clock[C_STEP])
+        if reinit > 0 and step > 0 and step % reinit == 0:
+            reinitialise_density(state, work, nbr, nnb, h)
+        st.gradient_pass(state, work, dmg, nbr, nnb, mat, opts)
+        st.force_pass(state, work, temp, nbr, nnb, mat, opts)
+        fx = 0.0
+        fy = 0.0
+        if contact_on:
+            fx, fy, p_tool, p_fric, p_normal = ct.apply_contact(
+                state,
+                work,
+                tool,
+                dt,
+                opts[st.O_CONTACT_D0],
+                opts[st.O_CONTACT_STIFFNESS],
+                opts[st.O_FRICTION],
+                penetration,
+            )
+            ledger[ct.L_TOOL_WORK] += p_tool * dt
+            ledger[ct.L_FRICTION] += p_fric * dt
+            ledger[ct.L_CONTACT] -= p_normal * dt
+        v_max, w_plastic, w_viscous = st.update_pass(state, work, temp, dmg, mat, opts, dt)
+        ledger[ct.L_PLASTIC] += w_plastic
+        ledger[ct.L_VISCOUS] += w_viscous
+        tool[tl.T_CX] += tool[tl.T_VX] * dt
+        tool[tl.T_CY] += tool[tl.T_VY] * dt
+        clock[C_T] += dt
+        clock[C_STEP] += 1.0
+        buf_t[s] = clock[C_T]
+        buf_fc[s] = -fx
+        buf_ft[s] = -fy
+        buf_dt[s] = dt
+        s += 1
+        new_dt = stable_dt(opts[st.O_CFL], h, opts[st.O_WAVE_SPEED], v_max, opts[st.O_HEAT_DT])
+        if not (new_dt > DT_COLLAPSE_RATIO * clock[C_DT0]):
+            return s, DT_COLLAPSE
+        clock[C_DT] = new_dt
+    return s, DONE

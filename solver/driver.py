@@ -1,0 +1,348 @@
+"""`simulate(scene)`: scene → particle arrays → compiled time loop → `build_result`.
+
+The path is one short function (`simulate`); the set-up helpers below it build the arrays.
+The time loop runs in ~100 compiled chunks (`chunk.run_chunk`, ≈ 1 % of the cut each); between
+chunks the driver checks the state (NaN/Inf, Δt collapse, penetration, lost particles —
+`InstabilityError` with a diagnosis), reorders particles by cell, samples the force series and
+calls `progress`. `compile_s` (the zero-step first call, which compiles or loads the cache) is
+kept apart from `wall_s`, so particle-updates per second exclude compilation.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Callable
+from typing import Any
+
+import numpy as np
+
+from solver import chunk as ch
+from solver import contact as ct
+from solver import fields as f
+from solver import material_params as mp
+from solver import step as st
+from solver import tool as tl
+from solver.errors import InstabilityError
+from solver.kernel import w
+from solver.neighbours import NeighbourSearch, cell_order, make_grid
+from solver.thermal import THERMAL_ADIABATIC, THERMAL_CONDUCTION, THERMAL_OFF
+from solver.timestep import heat_dt_limit, stable_dt, wave_speed_m_s
+from solver.workpiece import lattice
+
+CHUNKS = 100  # progress every ~1 % of the cut
+SAMPLES_PER_CHUNK = 4  # force samples per chunk (each the mean over its steps)
+CONTACT_D0_DX = 0.5  # contact threshold d0 = dx/2
+PENETRATION_LIMIT_DX = 1.0  # deeper than one spacing inside the tool is a failed contact
+THERMAL_MODES = {
+    "off": THERMAL_OFF,
+    "adiabatic": THERMAL_ADIABATIC,
+    "conduction": THERMAL_CONDUCTION,
+}
+
+
+def simulate(scene, progress: Callable[[float, dict], Any] | None = None, out_dir=None):
+    """Run one orthogonal cut of a validated `solver.Scene`; returns a `solver.RunResult`."""
+    from solver.outputs import build_result, write_outputs
+
+    run = CuttingRun(scene)
+    run.warm_up()
+    run.advance_to_end(progress)
+    result = build_result(scene, run.state_dict(), run.geometry(), run.record())
+    if out_dir is not None:
+        write_outputs(result, out_dir)
+    return result
+
+
+class CuttingRun:
+    """The arrays of one cut and the loop over chunks (kept small: set-up, loop, hand-over)."""
+
+    def __init__(self, scene) -> None:
+        from solver.scene import fixed_layers, workpiece_extent
+
+        d = scene.data
+        si = scene.si
+        phys = d["physics"]
+        self.scene = scene
+        self.mat = np.ascontiguousarray(scene.material_params, dtype=np.float64)
+        length, height, dx = workpiece_extent(scene)
+        self.dx = dx
+        self.h = d["resolution"]["smoothing_ratio"] * dx
+        self.length, self.height = length, height
+        self.h_uc = si["uncut_chip_thickness_m"]
+        self.cut_line = height - self.h_uc
+        self.state = lattice(
+            length, height, dx, self.mat[mp.RHO0], fixed_layers(d["resolution"]["smoothing_ratio"])
+        )
+        n = self.state.shape[1]
+        self.work = np.zeros((f.N_WORK, n))
+        self.thermal = THERMAL_MODES[phys["thermal"]]
+        self.damage_on = bool(phys["damage"]) and self.mat[mp.HAS_DAMAGE_DATA] == 1.0
+        # no temperature / damage field when that physics is off: a 1-element placeholder
+        self.temp = np.full(n if self.thermal != THERMAL_OFF else 1, self.mat[mp.T_ROOM])
+        self.dmg = np.zeros(n if self.damage_on else 1)
+        self.d0 = CONTACT_D0_DX * dx
+
+        self.tool = tl.make_tool(
+            d["tool"]["rake_deg"],
+            d["tool"]["clearance_deg"],
+            si["edge_radius_m"],
+            self.cut_line,
+            length,
+            si["cutting_speed_m_s"],
+        )
+        tl.place_clear_of(self.tool, self.state[f.X], self.state[f.Y], self.d0 + 0.25 * dx)
+        self.tool_start_x = tl.edge_x(self.tool)
+        travel = self.tool_start_x - (length - si["cut_length_m"])
+        self.t_end = travel / si["cutting_speed_m_s"]
+
+        margin = 4.0 * self.h
+        grid = make_grid(
+            -0.5 * length - margin,
+            self.tool_start_x + si["edge_radius_m"] + 0.25 * length + margin,
+            -0.5 * height - margin,
+            height + 1.5 * si["cut_length_m"] + 4.0 * self.h_uc + margin,
+            self.h,
+        )
+        self.ns = NeighbourSearch(n, grid, d["resolution"]["smoothing_ratio"])
+        c = wave_speed_m_s(self.mat)
+        heat_dt = heat_dt_limit(dx, self.mat) if self.thermal == THERMAL_CONDUCTION else math.inf
+        self.opts = options(
+            self.h, dx, phys, self.thermal, self.damage_on, d["friction"], self.d0, c, heat_dt
+        )
+        dt0 = stable_dt(phys["cfl"], self.h, c, si["cutting_speed_m_s"], heat_dt)
+        self.clock = np.array([0.0, dt0, 0.0, dt0])
+        self.ledger = np.zeros(ct.L_SIZE)
+        self.penetration = np.zeros(n)
+        steps_per_chunk = self.t_end / CHUNKS / dt0
+        size = int(1.5 * steps_per_chunk) + 64
+        self.buffers = [np.zeros(size) for _ in range(4)]
+        self.series: list[np.ndarray] = []
+        self.dt_min, self.dt_max = math.inf, 0.0
+        self.compile_s = 0.0
+        self.wall_s = 0.0
+        self.max_contact_temp = -math.inf
+
+    # -- the loop ---------------------------------------------------------------------------
+    def _chunk(self, t_stop: float) -> tuple[int, int]:
+        ns = self.ns
+        return ch.run_chunk(
+            self.state, self.work, self.temp, self.dmg, ns.grid, ns.cell_start, ns.cell_count, ns.cell_particles,
+            ns.particle_cell, ns.nbr, ns.nnb, self.mat, self.opts, self.tool, self.ledger, self.penetration,
+            self.clock, t_stop, *self.buffers,
+        )  # fmt: skip
+
+    def warm_up(self) -> None:
+        """Compile (or load from the cache) the loop with a zero-step call: that is compile_s."""
+        t0 = time.perf_counter()
+        self._chunk(self.clock[ch.C_T])
+        self.compile_s = time.perf_counter() - t0
+
+    def advance_to_end(self, progress) -> None:
+        t_wall = time.perf_counter()
+        for k in range(1, CHUNKS + 1):
+            t_stop = self.t_end * k / CHUNKS
+            while self.clock[ch.C_T] < t_stop:
+                n_done, why = self._chunk(t_stop)
+                self._sample(n_done)
+                self._check(why)
+            self._reorder()
+            self.max_contact_temp = max(self.max_contact_temp, self._contact_temperature())
+            self.wall_s = time.perf_counter() - t_wall
+            if progress is not None:
+                frac = k / CHUNKS
+                eta = self.wall_s * (1.0 - frac) / frac
+                progress(
+                    frac,
+                    {
+                        "time_s": float(self.clock[ch.C_T]),
+                        "steps": int(self.clock[ch.C_STEP]),
+                        "eta_s": eta,
+                    },
+                )
+        self.wall_s = time.perf_counter() - t_wall
+
+    def _sample(self, n_done: int) -> None:
+        if n_done == 0:
+            return
+        t, fc, ft, dt = (b[:n_done] for b in self.buffers)
+        self.dt_min = min(self.dt_min, float(dt.min()))
+        self.dt_max = max(self.dt_max, float(dt.max()))
+        for part in np.array_split(np.arange(n_done), min(SAMPLES_PER_CHUNK, n_done)):
+            wgt = dt[part]
+            self.series.append(
+                np.array(
+                    [
+                        t[part[-1]],
+                        np.sum(fc[part] * wgt) / wgt.sum(),
+                        np.sum(ft[part] * wgt) / wgt.sum(),
+                    ]
+                )
+            )
+
+    def _check(self, why: int) -> None:
+        s = self.state
+        bad = ~np.isfinite(s).all(axis=0)
+        if self.thermal != THERMAL_OFF:
+            bad |= ~np.isfinite(self.temp)
+        if bad.any():
+            self._fail("nan", "non-finite value in the particle state", int(np.argmax(bad)))
+        if why == ch.LOST:
+            out = self._outside_grid()
+            self._fail("particles_lost", "a particle left the simulation box", out)
+        if why == ch.NEIGHBOUR_OVERFLOW:
+            self._fail(
+                "neighbour_overflow",
+                "a particle has more neighbours than the list holds (collapse)",
+                None,
+            )
+        if why == ch.DT_COLLAPSE:
+            self._fail(
+                "dt_collapse",
+                f"time step fell below {ch.DT_COLLAPSE_RATIO:g} of the initial {self.clock[ch.C_DT0]:.3e} s",
+                int(np.argmax(np.hypot(s[f.VX], s[f.VY]))),
+            )
+        deepest = int(np.argmax(self.penetration))
+        if self.penetration[deepest] > PENETRATION_LIMIT_DX * self.dx:
+            self._fail(
+                "penetration",
+                f"a particle went {self.penetration[deepest] * 1e6:.2f} µm into the tool (limit {PENETRATION_LIMIT_DX} dx)",
+                deepest,
+            )
+
+    def _outside_grid(self) -> int | None:
+        g = self.ns.grid
+        s = self.state
+        x_hi = g[0] + g[2] * g[3]
+        y_hi = g[1] + g[2] * g[4]
+        out = ~((s[f.X] >= g[0]) & (s[f.X] < x_hi) & (s[f.Y] >= g[1]) & (s[f.Y] < y_hi))
+        return int(np.argmax(out)) if out.any() else None
+
+    def _fail(self, check: str, message: str, particle: int | None) -> None:
+        where = {"particle": particle, "x_mm": None, "y_mm": None}
+        if particle is not None:
+            where["x_mm"] = float(self.state[f.X, particle]) * 1e3
+            where["y_mm"] = float(self.state[f.Y, particle]) * 1e3
+        raise InstabilityError(
+            {
+                "check": check,
+                "message": message,
+                "time_s": float(self.clock[ch.C_T]),
+                "step": int(self.clock[ch.C_STEP]),
+                "where": where,
+            }
+        )
+
+    def _reorder(self) -> None:
+        perm = cell_order(self.state, self.ns.grid)
+        self.state[:] = self.state[:, perm]
+        self.penetration[:] = self.penetration[perm]
+        if self.thermal != THERMAL_OFF:
+            self.temp[:] = self.temp[perm]
+        if self.damage_on:
+            self.dmg[:] = self.dmg[perm]
+
+    def _contact_temperature(self) -> float:
+        if self.thermal == THERMAL_OFF:
+            return -math.inf
+        near = tl.near_tool(self.state[f.X], self.state[f.Y], self.tool, 2.0 * self.d0)
+        return float(self.temp[near].max()) if near.any() else -math.inf
+
+    # -- hand-over to solver.outputs ----------------------------------------------------------
+    def state_dict(self) -> dict:
+        s = self.state
+        out = {
+            "x_m": s[f.X], "y_m": s[f.Y], "x0_m": s[f.X0], "y0_m": s[f.Y0],
+            "vx_m_s": s[f.VX], "vy_m_s": s[f.VY], "rho_kg_m3": s[f.RHO], "p_pa": s[f.P],
+            "sxx_pa": s[f.SXX], "syy_pa": s[f.SYY], "sxy_pa": s[f.SXY], "szz_pa": s[f.SZZ],
+            "eps_p": s[f.EPS_P], "mass_kg_per_m": s[f.MASS],
+            "fixed": s[f.FIXED] != 0.0, "free_surface": s[f.FREE] != 0.0,
+        }  # fmt: skip
+        out = {k: np.array(v) for k, v in out.items()}
+        if self.thermal != THERMAL_OFF:
+            out["temperature_k"] = self.temp.copy()
+        if self.damage_on:
+            out["damage"] = self.dmg.copy()
+        return out
+
+    def geometry(self) -> dict:
+        d = self.scene.data
+        return {
+            "dx_m": self.dx,
+            "h_m": self.h,
+            "top_y_m": self.height,
+            "cut_line_y_m": self.cut_line,
+            "workpiece_x_min_m": 0.0,
+            "workpiece_x_max_m": self.length,
+            "tool_tip_x_m": tl.edge_x(self.tool),
+            "tool_start_x_m": self.tool_start_x,
+            "rake_deg": d["tool"]["rake_deg"],
+            "clearance_deg": d["tool"]["clearance_deg"],
+            "edge_radius_m": self.scene.si["edge_radius_m"],
+        }
+
+    def record(self) -> dict:
+        s = self.state
+        series = np.array(self.series) if self.series else np.zeros((0, 3))
+        speed2 = s[f.VX] ** 2 + s[f.VY] ** 2
+        sig_vm = np.sqrt(
+            1.5 * (s[f.SXX] ** 2 + s[f.SYY] ** 2 + s[f.SZZ] ** 2 + 2.0 * s[f.SXY] ** 2)
+        )
+        snapshots = {"plastic_strain": (s[f.X].copy(), s[f.Y].copy(), s[f.EPS_P].copy())}
+        snapshots["von_mises"] = (s[f.X].copy(), s[f.Y].copy(), sig_vm)
+        if self.thermal != THERMAL_OFF:
+            snapshots["temperature"] = (s[f.X].copy(), s[f.Y].copy(), self.temp.copy())
+        n = s.shape[1]
+        steps = int(self.clock[ch.C_STEP])
+        return {
+            "time_s": series[:, 0],
+            "fc_n_per_m": series[:, 1],
+            "ft_n_per_m": series[:, 2],
+            "steps": steps,
+            "dt_min_s": self.dt_min,
+            "dt_max_s": self.dt_max,
+            "wall_s": self.wall_s,
+            "compile_s": self.compile_s,
+            "particles": n,
+            "pu_per_s": n * steps / self.wall_s if self.wall_s > 0 else None,
+            "nan_count": int((~np.isfinite(s)).any(axis=0).sum()),
+            "max_penetration_m": float(self.penetration.max()),
+            "particles_lost": 0,
+            "max_tool_contact_temperature_k": self.max_contact_temp
+            if math.isfinite(self.max_contact_temp)
+            else None,
+            "energy": {
+                "tool_work_j_per_m": self.ledger[ct.L_TOOL_WORK],
+                "internal_j_per_m": float(np.sum(s[f.MASS] * s[f.E_INT])),
+                "kinetic_j_per_m": float(0.5 * np.sum(s[f.MASS] * speed2)),
+                "plastic_work_j_per_m": self.ledger[ct.L_PLASTIC],
+                "friction_work_j_per_m": self.ledger[ct.L_FRICTION],
+                "viscous_j_per_m": self.ledger[ct.L_VISCOUS],
+                "contact_j_per_m": self.ledger[ct.L_CONTACT],
+            },
+            "snapshots": snapshots,
+        }
+
+
+def options(h, dx, phys, thermal, damage_on, friction, d0, wave_speed, heat_dt) -> np.ndarray:
+    """The float64 options array of step.py from the scene's physics switches."""
+    o = np.zeros(st.O_SIZE)
+    o[st.O_H] = h
+    o[st.O_DX] = dx
+    o[st.O_CFL] = phys["cfl"]
+    o[st.O_AV_ALPHA] = phys["artificial_viscosity_alpha"]
+    o[st.O_AV_BETA] = phys["artificial_viscosity_beta"]
+    o[st.O_ART_STRESS] = 0.3 if phys["artificial_stress"] else 0.0
+    o[st.O_XSPH] = 0.5 if phys["xsph"] else 0.0
+    o[st.O_KERNEL_CORRECTION] = 1.0 if phys["kernel_correction"] else 0.0
+    o[st.O_THERMAL] = thermal
+    o[st.O_DAMAGE] = 1.0 if damage_on else 0.0
+    o[st.O_CONTACT_STIFFNESS] = phys["contact_stiffness"]
+    o[st.O_FRICTION] = friction
+    o[st.O_CONTACT_D0] = d0
+    o[st.O_WAVE_SPEED] = wave_speed
+    o[st.O_W_DX] = w(dx, h)
+    o[st.O_HEAT_DT] = heat_dt
+    o[st.O_REINIT] = phys["density_reinit_interval"]
+    o[st.O_CONTACT] = 1.0
+    return o

@@ -1,0 +1,307 @@
+"""The fused per-step kernels of the updated-Lagrangian SPH solid scheme (physics.md §2, §3, §7).
+
+One step (one derivative evaluation, symplectic Euler: v first, then x with the new v):
+1. bin the particles and gather one neighbour list (neighbours.py), reused by every pass;
+2. `gradient_pass`: kernel-corrected velocity gradient (Bonet & Lok, CMAME 180 (1999) 97;
+   physics.md §2), the free-surface flag, the pressure (eos.py) and the Gray 2001 artificial
+   stress R (only when switched on);
+3. `force_pass`: symmetric momentum equation (Gray, Monaghan & Swift 2001, eq. 3)
+   dv_i/dt = Σ_j m_j (σ_i/ρ_i² + σ_j/ρ_j² − Π_ij I + f_ijⁿ (R_i + R_j)) · ∇_i W_ij,
+   the energy equation in the matching pairwise form
+   de_i/dt = ½ Σ_j m_j (v_j − v_i) · (σ_i/ρ_i² + σ_j/ρ_j² − Π_ij I + f_ijⁿ(R_i + R_j)) · ∇_i W_ij,
+   (so that kinetic + internal energy changes only by the work of the contact forces),
+   XSPH and Brookshaw conduction;
+4. contact with the tool (contact.py);
+5. `update_pass`: v, x, continuity dρ/dt = −ρ tr(∇v), Jaumann stress rate, radial return,
+   temperature, damage.
+Fixed particles (state[FIXED] = 1) keep their prescribed velocity but otherwise take part.
+"""
+
+import math
+
+from numba import njit, prange
+
+from solver import fields as f
+from solver import material_params as mp
+from solver.artificial_stress import artificial_stress
+from solver.artificial_viscosity import monaghan_pi
+from solver.damage import failure_strain
+from solver.eos import pressure
+from solver.jaumann import deviatoric_stress_rate
+from solver.kernel import dw_dr_over_r, w
+from solver.plasticity import plastic_increment, von_mises
+from solver.thermal import (
+    FRICTION_HEAT_TO_WORKPIECE,
+    THERMAL_CONDUCTION,
+    THERMAL_OFF,
+    brookshaw_pair,
+    plastic_heating_rate,
+)
+from solver.xsph import xsph_pair
+
+# opts = float64 array of the run's numerical options
+O_H = 0  # smoothing length, m
+O_DX = 1  # initial spacing, m
+O_CFL = 2
+O_AV_ALPHA = 3
+O_AV_BETA = 4
+O_ART_STRESS = 5  # ε of Gray 2001 (0 = off: no principal stresses computed at all)
+O_XSPH = 6  # ε of XSPH (0 = off)
+O_KERNEL_CORRECTION = 7  # 1 = on
+O_THERMAL = 8  # thermal.THERMAL_OFF / _ADIABATIC / _CONDUCTION
+O_DAMAGE = 9  # 1 = JC damage on
+O_CONTACT_STIFFNESS = 10  # α_c
+O_FRICTION = 11  # μ
+O_CONTACT_D0 = 12  # contact threshold d0, m
+O_WAVE_SPEED = 13  # c = √((K + 4G/3)/ρ0), m/s
+O_W_DX = 14  # W(dx, h), for f_ij = W_ij / W(dx)
+O_HEAT_DT = 15  # conduction time-step limit, s (inf when not conducting)
+O_REINIT = 16  # MLS density re-initialisation interval in steps (0 = off)
+O_CONTACT = 17  # 1 = a tool is present
+O_SIZE = 18
+
+# Correction-matrix eigenvalue below which a particle counts as free surface (interior ≈ 1,
+# a flat free surface ≈ 0.5), and the floor the matrix is lifted to before inversion.
+FREE_SURFACE_LAMBDA = 0.75
+CORRECTION_LAMBDA_FLOOR = 0.25
+AS_EXPONENT = 4
+
+
+@njit(cache=True, fastmath=False, parallel=True)
+def gradient_pass(state, work, dmg, nbr, nnb, mat, opts):
+    """Velocity gradient (∇v)_i = [Σ_j V_j (v_j − v_i) ⊗ ∇_i W_ij] L_i, with
+    L_i = [Σ_j V_j (x_j − x_i) ⊗ ∇_i W_ij]⁻¹ (lifted to eigenvalues ≥ CORRECTION_LAMBDA_FLOOR
+    where near-singular); also p_i from the EOS and the artificial stress R_i."""
+    n = state.shape[1]
+    h = opts[O_H]
+    correct = opts[O_KERNEL_CORRECTION] != 0.0
+    eps_as = opts[O_ART_STRESS]
+    damage_on = opts[O_DAMAGE] != 0.0
+    for i in prange(n):
+        if state[f.FROZEN, i] != 0.0:
+            continue
+        xi = state[f.X, i]
+        yi = state[f.Y, i]
+        vxi = state[f.VX, i]
+        vyi = state[f.VY, i]
+        m00 = 0.0
+        m01 = 0.0
+        m11 = 0.0
+        g00 = 0.0
+        g01 = 0.0
+        g10 = 0.0
+        g11 = 0.0
+        for k in range(nnb[i]):
+            j = nbr[i, k]
+            dx = xi - state[f.X, j]
+            dy = yi - state[f.Y, j]
+            dwr = dw_dr_over_r(math.sqrt(dx * dx + dy * dy), h)
+            vol = state[f.MASS, j] / state[f.RHO, j]
+            gx = vol * dx * dwr
+            gy = vol * dy * dwr
+            m00 -= dx * gx
+            m01 -= dx * gy
+            m11 -= dy * gy
+            dvx = state[f.VX, j] - vxi
+            dvy = state[f.VY, j] - vyi
+            g00 += dvx * gx
+            g01 += dvx * gy
+            g10 += dvy * gx
+            g11 += dvy * gy
+        half_tr = 0.5 * (m00 + m11)
+        lam_min = half_tr - math.sqrt(0.25 * (m00 - m11) ** 2 + m01 * m01)
+        state[f.FREE, i] = 1.0 if lam_min < FREE_SURFACE_LAMBDA else 0.0
+        if correct:
+            lift = CORRECTION_LAMBDA_FLOOR - lam_min if lam_min < CORRECTION_LAMBDA_FLOOR else 0.0
+            a = m00 + lift
+            c = m11 + lift
+            det = a * c - m01 * m01
+            i00 = c / det
+            i01 = -m01 / det
+            i11 = a / det
+            work[f.GXX, i] = g00 * i00 + g01 * i01
+            work[f.GXY, i] = g00 * i01 + g01 * i11
+            work[f.GYX, i] = g10 * i00 + g11 * i01
+            work[f.GYY, i] = g10 * i01 + g11 * i11
+        else:
+            work[f.GXX, i] = g00
+            work[f.GXY, i] = g01
+            work[f.GYX, i] = g10
+            work[f.GYY, i] = g11
+        p = pressure(state[f.RHO, i], state[f.E_INT, i], mat)
+        if damage_on and dmg[i] >= 1.0 and p < 0.0:
+            p = 0.0  # a failed particle carries no tension
+        state[f.P, i] = p
+        if eps_as > 0.0:
+            rxx, ryy, rxy = artificial_stress(
+                state[f.SXX, i] - p, state[f.SYY, i] - p, state[f.SXY, i], state[f.RHO, i], eps_as
+            )
+            work[f.RXX, i] = rxx
+            work[f.RYY, i] = ryy
+            work[f.RXY, i] = rxy
+
+
+@njit(cache=True, fastmath=False, parallel=True)
+def force_pass(state, work, temp, nbr, nnb, mat, opts):
+    """Accelerations, de/dt (and its viscous part), XSPH correction and conduction dT/dt."""
+    n = state.shape[1]
+    h = opts[O_H]
+    c = opts[O_WAVE_SPEED]
+    alpha = opts[O_AV_ALPHA]
+    beta = opts[O_AV_BETA]
+    as_on = opts[O_ART_STRESS] > 0.0
+    inv_w_dx = 1.0 / opts[O_W_DX]
+    eps_xsph = opts[O_XSPH]
+    conduct = opts[O_THERMAL] == THERMAL_CONDUCTION
+    k_th = mat[mp.CONDUCTIVITY]
+    for i in prange(n):
+        if state[f.FROZEN, i] != 0.0:
+            continue
+        xi = state[f.X, i]
+        yi = state[f.Y, i]
+        vxi = state[f.VX, i]
+        vyi = state[f.VY, i]
+        rhoi = state[f.RHO, i]
+        inv_r2 = 1.0 / (rhoi * rhoi)
+        pi_ = state[f.P, i]
+        sxx_i = (state[f.SXX, i] - pi_) * inv_r2
+        syy_i = (state[f.SYY, i] - pi_) * inv_r2
+        sxy_i = state[f.SXY, i] * inv_r2
+        ti = temp[i] if conduct else 0.0
+        ax = 0.0
+        ay = 0.0
+        de = 0.0
+        de_visc = 0.0
+        xs_x = 0.0
+        xs_y = 0.0
+        heat = 0.0
+        for k in range(nnb[i]):
+            j = nbr[i, k]
+            dx = xi - state[f.X, j]
+            dy = yi - state[f.Y, j]
+            r2 = dx * dx + dy * dy
+            r = math.sqrt(r2)
+            dwr = dw_dr_over_r(r, h)
+            gx = dx * dwr
+            gy = dy * dwr
+            rhoj = state[f.RHO, j]
+            inv_rj2 = 1.0 / (rhoj * rhoj)
+            pj = state[f.P, j]
+            axx = sxx_i + (state[f.SXX, j] - pj) * inv_rj2
+            ayy = syy_i + (state[f.SYY, j] - pj) * inv_rj2
+            axy = sxy_i + state[f.SXY, j] * inv_rj2
+            vdx = vxi - state[f.VX, j]
+            vdy = vyi - state[f.VY, j]
+            rho_mean = 0.5 * (rhoi + rhoj)
+            visc = monaghan_pi(vdx * dx + vdy * dy, r2, h, c, rho_mean, alpha, beta)
+            if as_on or eps_xsph > 0.0:
+                wij = w(r, h)
+                if as_on:
+                    fr = wij * inv_w_dx
+                    fr = fr * fr
+                    fr = fr * fr  # f_ij^n, n = 4
+                    axx += fr * (work[f.RXX, i] + work[f.RXX, j])
+                    ayy += fr * (work[f.RYY, i] + work[f.RYY, j])
+                    axy += fr * (work[f.RXY, i] + work[f.RXY, j])
+                if eps_xsph > 0.0:
+                    xs_x -= xsph_pair(eps_xsph, state[f.MASS, j], rho_mean, vdx, wij)
+                    xs_y -= xsph_pair(eps_xsph, state[f.MASS, j], rho_mean, vdy, wij)
+            axx -= visc
+            ayy -= visc
+            mj = state[f.MASS, j]
+            tx = axx * gx + axy * gy
+            ty = axy * gx + ayy * gy
+            ax += mj * tx
+            ay += mj * ty
+            de -= 0.5 * mj * (vdx * tx + vdy * ty)
+            de_visc += 0.5 * mj * visc * (vdx * gx + vdy * gy)
+            if conduct:
+                heat += brookshaw_pair(ti, temp[j], mj / rhoj, r2 * dwr, r2, h, k_th)
+        work[f.AX, i] = ax
+        work[f.AY, i] = ay
+        work[f.DE, i] = de
+        work[f.VISC_DE, i] = de_visc
+        work[f.XSPH_X, i] = xs_x
+        work[f.XSPH_Y, i] = xs_y
+        work[f.DT_COND, i] = heat / (rhoi * mat[mp.CP]) if conduct else 0.0
+
+
+@njit(cache=True, fastmath=False, parallel=True)
+def update_pass(state, work, temp, dmg, mat, opts, dt):
+    """Advance every particle by dt; returns (|v|max, plastic work, viscous work) per metre."""
+    n = state.shape[1]
+    g_pa = mat[mp.SHEAR]
+    cp = mat[mp.CP]
+    t_room = mat[mp.T_ROOM]
+    thermal = opts[O_THERMAL]
+    damage_on = opts[O_DAMAGE] != 0.0
+    v_max = 0.0
+    plastic_work = 0.0
+    viscous_work = 0.0
+    for i in prange(n):
+        if state[f.FROZEN, i] != 0.0:
+            continue
+        m = state[f.MASS, i]
+        if state[f.FIXED, i] == 0.0:
+            state[f.VX, i] += dt * work[f.AX, i]
+            state[f.VY, i] += dt * work[f.AY, i]
+            state[f.X, i] += dt * (state[f.VX, i] + work[f.XSPH_X, i])
+            state[f.Y, i] += dt * (state[f.VY, i] + work[f.XSPH_Y, i])
+        else:
+            state[f.X, i] += dt * state[f.VX, i]
+            state[f.Y, i] += dt * state[f.VY, i]
+        vx = state[f.VX, i]
+        vy = state[f.VY, i]
+        v_max = max(v_max, math.sqrt(vx * vx + vy * vy))
+        gxx = work[f.GXX, i]
+        gyy = work[f.GYY, i]
+        rho = state[f.RHO, i]
+        state[f.RHO, i] = rho - dt * rho * (gxx + gyy)
+        state[f.E_INT, i] += dt * work[f.DE, i]
+        viscous_work += m * work[f.VISC_DE, i] * dt
+        sxx = state[f.SXX, i]
+        syy = state[f.SYY, i]
+        sxy = state[f.SXY, i]
+        dsxx, dsyy, dsxy, dszz = deviatoric_stress_rate(
+            gxx, work[f.GXY, i], work[f.GYX, i], gyy, sxx, syy, sxy, g_pa
+        )
+        sxx += dt * dsxx
+        syy += dt * dsyy
+        sxy += dt * dsxy
+        szz = state[f.SZZ, i] + dt * dszz
+        temperature = temp[i] if thermal != THERMAL_OFF else t_room
+        failed = damage_on and dmg[i] >= 1.0
+        d_eps = 0.0
+        sigma_y = 0.0
+        if failed:
+            sxx = 0.0
+            syy = 0.0
+            sxy = 0.0
+            szz = 0.0
+        else:
+            sigma_trial = von_mises(sxx, syy, sxy, szz)
+            d_eps = plastic_increment(sigma_trial, state[f.EPS_P, i], temperature, dt, mat)
+            if d_eps > 0.0:
+                sigma_y = sigma_trial - 3.0 * g_pa * d_eps
+                scale = sigma_y / sigma_trial
+                sxx *= scale
+                syy *= scale
+                sxy *= scale
+                szz *= scale
+                state[f.EPS_P, i] += d_eps
+                plastic_work += m * sigma_y * d_eps / rho
+        state[f.SXX, i] = sxx
+        state[f.SYY, i] = syy
+        state[f.SXY, i] = sxy
+        state[f.SZZ, i] = szz
+        rate = d_eps / dt
+        state[f.EPS_P_RATE, i] = rate
+        if thermal != THERMAL_OFF:
+            dtemp = plastic_heating_rate(sigma_y, rate, rho, cp)
+            dtemp += FRICTION_HEAT_TO_WORKPIECE * work[f.FRIC_Q, i] / (m * cp)
+            dtemp += work[f.DT_COND, i]
+            temp[i] += dt * dtemp
+        if damage_on and not failed and d_eps > 0.0:
+            eps_f = failure_strain(state[f.P, i], sigma_y, rate, temperature, mat)
+            dmg[i] += d_eps / eps_f
+    return v_max, plastic_work, viscous_work

@@ -1,0 +1,15 @@
+"""XSPH position smoothing (Monaghan, JCP 82 (1989) 1; physics.md §2).
+
+dx_i/dt = v_i + ε Σ_j (m_j/ρ̄_ij)(v_j − v_i) W_ij, ρ̄_ij = ½(ρ_i + ρ_j), ε = 0.5. Only the
+positions move with the smoothed velocity; momentum is carried by v.
+"""
+
+from numba import njit
+
+EPSILON = 0.5
+
+
+@njit(cache=True, fastmath=False)
+def xsph_pair(eps, m_j, rho_mean, dv, w_ij):
+    """One neighbour's contribution to the XSPH velocity correction (one component)."""
+    return eps * m_j / rho_mean * dv * w_ij
