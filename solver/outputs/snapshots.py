@@ -44,7 +44,7 @@ def field_values(state: dict, name: str) -> np.ndarray | None:
 def snapshot_pngs(state: dict, record: dict, names: list[str], dx_m: float) -> dict[str, bytes]:
     recorded = record.get("snapshots") or {}
     out: dict[str, bytes] = {}
-    for name in list(dict.fromkeys([*names, *recorded])):
+    for name in names:
         if name in recorded:
             x, y, values = recorded[name]
         else:
