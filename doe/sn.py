@@ -1,0 +1,136 @@
+"""Signal-to-noise ratios (dB, log10) and per-run statistics.
+
+Formulas (Taguchi 1987; Phadke 1989, Ch. 5; Ross 1996, Ch. 9), over the replicates y_1..y_n of
+one run, s with n - 1 in the denominator:
+
+=============================  ===================================
+``smaller_is_better``           -10 log10( sum(y^2) / n )
+``larger_is_better``            -10 log10( sum(1 / y^2) / n )
+``nominal_is_best``             10 log10( ybar^2 / s^2 )
+``nominal_is_best_adjusted``    10 log10( ybar^2 / s^2 - 1/n )
+``nominal_is_best_variance``    -10 log10( s^2 )
+=============================  ===================================
+
+The names are deliberate: Minitab and the Taguchi handbook number the nominal types oppositely,
+so "type I/II" is never used. Undefined cases raise ``SignalToNoiseError`` instead of +-inf.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+
+import numpy as np
+
+from .errors import AnalysisOptionError, ObservationError, SignalToNoiseError
+
+CHARACTERISTICS = (
+    "smaller_is_better",
+    "larger_is_better",
+    "nominal_is_best",
+    "nominal_is_best_adjusted",
+    "nominal_is_best_variance",
+)
+NOMINAL = ("nominal_is_best", "nominal_is_best_adjusted", "nominal_is_best_variance")
+
+
+def check_characteristic(characteristic: str) -> str:
+    if characteristic not in CHARACTERISTICS:
+        raise AnalysisOptionError(
+            "characteristic",
+            f"unknown characteristic {characteristic!r}; one of {', '.join(CHARACTERISTICS)}",
+        )
+    return characteristic
+
+
+def clean_values(values: Sequence[float], field: str = "values") -> np.ndarray:
+    """A 1-D float array of finite values, or ``ObservationError`` naming the offending value."""
+    try:
+        y = np.asarray(values, dtype=float).ravel()
+    except (TypeError, ValueError) as exc:
+        raise ObservationError(field, f"observations must be numbers ({exc})") from None
+    if y.size == 0:
+        raise ObservationError(field, "no observations")
+    bad = ~np.isfinite(y)
+    if bad.any():
+        i = int(np.nonzero(bad)[0][0])
+        raise ObservationError(f"{field}[{i}]", f"observation {y[i]!r} is not a finite number")
+    return y
+
+
+def sn_ratio(values: Sequence[float], characteristic: str, field: str = "values") -> float:
+    """The S/N ratio in dB of one run's replicates (see the module table for the formulas)."""
+    check_characteristic(characteristic)
+    y = clean_values(values, field)
+    n = y.size
+    if characteristic == "smaller_is_better":
+        msd = float(np.mean(y**2))
+        if msd == 0.0:
+            raise SignalToNoiseError(field, "smaller_is_better is undefined when every y is 0")
+        return -10.0 * math.log10(msd)
+    if characteristic == "larger_is_better":
+        if np.any(y <= 0):
+            v = float(y[y <= 0][0])
+            raise SignalToNoiseError(
+                field, f"larger_is_better needs y > 0 (1/y^2 of a run with y = {v!r})"
+            )
+        return -10.0 * math.log10(float(np.mean(1.0 / y**2)))
+    # the nominal types need a standard deviation
+    if n < 2:
+        raise SignalToNoiseError(
+            field, f"{characteristic} needs at least 2 replicates (s undefined)"
+        )
+    s2 = float(np.var(y, ddof=1))
+    if s2 == 0.0:
+        raise SignalToNoiseError(
+            field, f"{characteristic} is undefined when s = 0 (all replicates equal)"
+        )
+    if characteristic == "nominal_is_best_variance":
+        return -10.0 * math.log10(s2)
+    ratio = float(np.mean(y)) ** 2 / s2
+    if characteristic == "nominal_is_best_adjusted":
+        ratio -= 1.0 / n
+    if ratio <= 0.0:
+        raise SignalToNoiseError(
+            field, f"{characteristic}: ybar^2/s^2{' - 1/n' if 'adjusted' in characteristic else ''} "
+            f"= {ratio!r} <= 0, log undefined",
+        )  # fmt: skip
+    return 10.0 * math.log10(ratio)
+
+
+def run_statistics(values: Sequence[float]) -> dict[str, float | None]:
+    """Mean, s (n - 1) and ln s of one run; s and ln s are None where undefined (n = 1, s = 0)."""
+    y = np.asarray(values, dtype=float)
+    s = float(np.std(y, ddof=1)) if y.size >= 2 else None
+    return {
+        "n": int(y.size),
+        "mean": float(np.mean(y)),
+        "s": s,
+        "ln_s": math.log(s) if s else None,
+    }
+
+
+def back_transform(eta: float, characteristic: str, replicates: int | None = None) -> dict:
+    """What a predicted S/N of ``eta`` dB means for the response, with its convention.
+
+    - smaller_is_better: MSD = 10^(-eta/10) = mean(y^2); the response is RMS y = sqrt(MSD).
+    - larger_is_better: MSD = 10^(-eta/10) = mean(1/y^2); the response is 1/sqrt(MSD).
+    - nominal_is_best: ybar/s = 10^(eta/20); reported as the coefficient of variation s/ybar.
+    - nominal_is_best_adjusted: ybar^2/s^2 = 10^(eta/10) + 1/n, n the replicates per run.
+    - nominal_is_best_variance: s = 10^(-eta/20).
+    """
+    if characteristic in ("smaller_is_better", "larger_is_better"):
+        msd = 10.0 ** (-eta / 10.0)
+        if characteristic == "smaller_is_better":
+            return {"msd": msd, "value": math.sqrt(msd), "quantity": "rms_y",
+                    "convention": "MSD = 10^(-eta/10) = mean(y^2); value = sqrt(MSD)"}  # fmt: skip
+        return {"msd": msd, "value": 1.0 / math.sqrt(msd), "quantity": "y_equivalent",
+                "convention": "MSD = 10^(-eta/10) = mean(1/y^2); value = 1/sqrt(MSD)"}  # fmt: skip
+    if characteristic == "nominal_is_best_variance":
+        return {"value": 10.0 ** (-eta / 20.0), "quantity": "s", "convention": "s = 10^(-eta/20)"}
+    ratio = 10.0 ** (eta / 10.0)
+    conv = "ybar/s = 10^(eta/20); value = s/ybar"
+    if characteristic == "nominal_is_best_adjusted":
+        ratio += 1.0 / (replicates or 1)
+        conv = "ybar^2/s^2 = 10^(eta/10) + 1/n; value = s/ybar"
+    return {"value": 1.0 / math.sqrt(ratio), "quantity": "cv", "convention": conv}
