@@ -1,0 +1,1 @@
+"""What the routes call: plain functions over a session and validated bodies."""

@@ -1,0 +1,228 @@
+"""The rest of the contract: health, catalogue, preview, listing, runs, schedules, OpenAPI, /."""
+
+from __future__ import annotations
+
+import pytest
+from api_cases import counts, simulated_body, study_body
+from sqlalchemy.orm import Session
+
+from db.arrays import pack_arrays, pack_blobs
+from db.models import Run, RunResult, utcnow
+
+PNG = b"\x89PNG\r\n\x1a\n" + b"\x00" * 16
+
+
+def test_health_reports_database_and_broker(client):
+    for path in ("/health", "/api/v1/health"):
+        body = client.get(path).json()
+        assert body["status"] == "ok"
+        assert body["database"]["ok"] is True
+        assert body["broker"]["ok"] is True
+
+
+def test_health_says_when_the_broker_is_down(sqlite_url, make_settings):
+    from fastapi.testclient import TestClient
+
+    from api.main import create_app
+
+    settings = make_settings(sqlite_url, broker_url="redis://127.0.0.1:1/0")
+    with TestClient(create_app(settings)) as client:
+        response = client.get("/health")
+    assert response.status_code == 503
+    assert response.json()["status"] == "degraded"
+    assert response.json()["broker"]["ok"] is False
+    assert response.json()["database"]["ok"] is True
+
+
+def test_arrays(client):
+    arrays = client.get("/api/v1/arrays").json()
+    by_name = {a["name"]: a for a in arrays}
+    assert by_name["L9"] == {**by_name["L9"], "runs": 9, "levels": [3, 3, 3, 3]}
+    assert "rows" not in by_name["L9"]
+    assert {"L4", "L8", "L18", "L27"} <= set(by_name)
+    l9 = client.get("/api/v1/arrays/L9").json()
+    assert l9["rows"][0] == [1, 1, 1, 1]
+    assert l9["rows"][3] == [2, 1, 2, 3]
+    assert len(l9["rows"]) == 9
+
+
+def test_materials_and_parameters(client):
+    cards = client.get("/api/v1/materials").json()
+    names = {c["name"] for c in cards}
+    assert "Ti6Al4V-TANH-Niu2019" in names
+    card = client.get("/api/v1/materials/AISI4340-JC").json()
+    assert card["density_kg_m3"] == 7830
+    assert client.get("/api/v1/materials/Unobtainium").status_code == 404
+    params = client.get("/api/v1/parameters").json()
+    assert "tool.rake_deg" in {p["parameter"] for p in params["parameters"]}
+    assert params["default_scene"]["tool"]["rake_deg"] == 0
+
+
+def test_design_preview(client, engine):
+    before = counts(engine)
+    body = client.post("/api/v1/designs/preview", json=simulated_body()).json()
+    assert body["array"] == "L9"
+    assert body["dof_needed"] == 6 and body["error_dof"] == 2
+    assert len(body["runs"]) == 9 and body["runs"][0]["number"] == 1
+    assert set(body["columns"]) == {"rake", "speed", "friction"}
+    assert body["reason"]
+    # a body without a name is fine for a preview; a design that does not fit is a 422
+    body = client.post(
+        "/api/v1/designs/preview",
+        json={"factors": [{"name": "A", "levels": [1, 2]}], "interactions": []},
+    ).json()
+    assert body["array"]
+    refused = client.post("/api/v1/designs/preview", json=study_body(array="L4"))
+    assert refused.status_code == 422
+    assert counts(engine) == before
+
+
+def test_study_list_filter_and_pagination(client):
+    ids = []
+    for i in range(5):
+        response = client.post("/api/v1/studies", json=study_body(name=f"batch {i}"))
+        ids.append(response.json()["id"])
+    client.post("/api/v1/studies", json=study_body(name="other"))
+    page = client.get("/api/v1/studies", params={"limit": 2, "offset": 0}).json()
+    assert page["total"] == 6 and len(page["items"]) == 2
+    item = page["items"][0]
+    for key in ("id", "name", "array", "mode", "status", "progress", "created_at"):
+        assert key in item
+    assert item["runs_total"] == 9 and item["runs_done"] == 0
+    found = client.get("/api/v1/studies", params={"q": "BATCH", "limit": 10}).json()
+    assert found["total"] == 5
+    assert sorted(s["id"] for s in found["items"]) == sorted(ids)
+    last = client.get("/api/v1/studies", params={"q": "batch", "limit": 2, "offset": 4}).json()
+    assert len(last["items"]) == 1
+    drafts = client.get("/api/v1/studies", params={"status": "draft"}).json()
+    assert drafts["total"] == 6
+    assert client.get("/api/v1/studies", params={"status": "done"}).json()["total"] == 0
+    assert client.get("/api/v1/studies", params={"status": "bogus"}).status_code == 422
+    assert client.get("/api/v1/studies", params={"limit": 0}).status_code == 422
+
+
+def test_simulated_study_body(client):
+    response = client.post("/api/v1/studies", json=simulated_body())
+    assert response.status_code == 201, response.text
+    study = response.json()
+    assert study["mode"] == "simulated" and study["status"] == "draft"
+    run = study["runs"][0]
+    for key in ("id", "number", "replicate_count", "levels", "status", "progress", "eta_s",
+                "observations", "sn", "diagnosis"):  # fmt: skip
+        assert key in run
+    assert run["status"] == "pending" and run["sn"] is None
+    assert study["factors"][0]["parameter"] == "tool.rake_deg"
+    again = client.get(f"/api/v1/studies/{study['id']}").json()
+    assert again["runs"] == study["runs"]
+
+
+def _store_result(engine, run_id: int) -> None:
+    with Session(engine) as session:
+        run = session.get(Run, run_id)
+        run.status, run.progress, run.finished_at = "done", 1.0, utcnow()
+        session.add(
+            RunResult(
+                run_id=run_id,
+                replicate=1,
+                tier="draft",
+                fc_n_per_mm=210.5,
+                ra_um=0.42,
+                result={"forces": {"fc_n_per_mm": 210.5}, "health": {"steps": 1200}},
+                series_npz=pack_arrays(
+                    {"time_s": [0.0, 1e-6], "fc_n_per_mm": [0.0, 200.0], "ft_n_per_mm": [0.0, 90.0]}
+                ),
+                profile_npz=pack_arrays(
+                    {"x_mm": [0.1, 0.2], "y_um": [0.5, -0.5], "mean_line_um": [0.0, 0.0]}
+                ),
+                snapshot_png=PNG,
+                snapshots_npz=pack_blobs({"plastic_strain": PNG}),
+            )
+        )
+        session.commit()
+
+
+def test_run_summary_and_files(client, engine):
+    study = client.post("/api/v1/studies", json=simulated_body()).json()
+    run_id = study["runs"][0]["id"]
+    assert client.get(f"/api/v1/runs/{run_id}/forces.csv").status_code == 404
+    _store_result(engine, run_id)
+    summary = client.get(f"/api/v1/runs/{run_id}").json()
+    assert summary["study_id"] == study["id"] and summary["number"] == 1
+    assert summary["status"] == "done"
+    assert summary["result"]["forces"]["fc_n_per_mm"] == 210.5
+    assert summary["health"] == {"steps": 1200}
+    forces = client.get(f"/api/v1/runs/{run_id}/forces.csv")
+    assert forces.headers["content-type"].startswith("text/csv")
+    assert forces.text.splitlines() == [
+        "time_s,fc_n_per_mm,ft_n_per_mm",
+        "0.0,0.0,0.0",
+        "1e-06,200.0,90.0",
+    ]
+    surface = client.get(f"/api/v1/runs/{run_id}/surface.csv").text.splitlines()
+    assert surface[0] == "x_mm,y_um,mean_line_um" and surface[1] == "0.1,0.5,0.0"
+    png = client.get(f"/api/v1/runs/{run_id}/snapshot.png")
+    assert png.headers["content-type"] == "image/png" and png.content == PNG
+    by_field = client.get(f"/api/v1/runs/{run_id}/snapshot.png", params={"field": "plastic_strain"})
+    assert by_field.content == PNG
+    assert (
+        client.get(f"/api/v1/runs/{run_id}/snapshot.png", params={"replicate": 2}).status_code
+        == 404
+    )
+    export = client.get(f"/api/v1/studies/{study['id']}/export.csv").text.splitlines()
+    assert "210.5" in export[1]
+
+
+def test_schedules(client):
+    created = client.post(
+        "/api/v1/schedules", json={"cron": "0 2 * * 1", "template": study_body(name="weekly")}
+    )
+    assert created.status_code == 201, created.text
+    schedule = created.json()
+    assert schedule["enabled"] is True and schedule["next_due_at"]
+    assert schedule["name"] == "weekly"
+    assert client.get("/api/v1/schedules").json()[0]["id"] == schedule["id"]
+    paused = client.patch(f"/api/v1/schedules/{schedule['id']}", json={"enabled": False})
+    assert paused.status_code == 200 and paused.json()["enabled"] is False
+    assert client.patch("/api/v1/schedules/999", json={"enabled": False}).status_code == 404
+    assert client.patch(f"/api/v1/schedules/{schedule['id']}", json={"on": 1}).status_code == 422
+    # nothing of the template was created as a study
+    assert client.get("/api/v1/studies").json()["total"] == 0
+
+
+def test_openapi_document(client):
+    spec = client.get("/openapi.json").json()
+    assert spec["openapi"].startswith("3.")
+    paths = spec["paths"]
+    for path in (
+        "/health",
+        "/api/v1/arrays",
+        "/api/v1/arrays/{name}",
+        "/api/v1/materials",
+        "/api/v1/parameters",
+        "/api/v1/designs/preview",
+        "/api/v1/studies",
+        "/api/v1/studies/{study_id}",
+        "/api/v1/studies/{study_id}/runs/{number}/observations",
+        "/api/v1/studies/{study_id}/launch",
+        "/api/v1/studies/{study_id}/confirm",
+        "/api/v1/studies/{study_id}/analysis",
+        "/api/v1/studies/{study_id}/export.csv",
+        "/api/v1/runs/{run_id}",
+        "/api/v1/runs/{run_id}/forces.csv",
+        "/api/v1/runs/{run_id}/surface.csv",
+        "/api/v1/runs/{run_id}/snapshot.png",
+        "/api/v1/schedules",
+        "/api/v1/schedules/{schedule_id}",
+    ):
+        assert path in paths, path
+    study_in = spec["components"]["schemas"]["StudyIn"]
+    assert study_in["additionalProperties"] is False
+
+
+@pytest.mark.parametrize("path", ["/", "/static/api.js"])
+def test_dashboard_is_served(client, path):
+    response = client.get(path)
+    assert response.status_code == 200
+    if path == "/":
+        assert response.headers["content-type"].startswith("text/html")
+        assert "<html" in response.text.lower()
