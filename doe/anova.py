@@ -104,12 +104,11 @@ class AnovaResult:
     def to_frame(self):
         import pandas as pd
 
-        frame = pd.DataFrame([r.to_dict() for r in self.rows]).set_index("source")
-        err = {k: self.error.get(k) for k in ("dof", "ss", "ms", "contribution_pct",
-                                               "pure_ss", "pure_contribution_pct")}  # fmt: skip
-        frame.loc["error", list(err)] = list(err.values())
-        frame.loc["total", ["dof", "ss"]] = [self.total["dof"], self.total["ss"]]
-        return frame
+        records = [r.to_dict() for r in self.rows]
+        keys = ("dof", "ss", "ms", "contribution_pct", "pure_ss", "pure_contribution_pct")
+        records.append({"source": "error", **{k: self.error.get(k) for k in keys}})
+        records.append({"source": "total", "dof": self.total["dof"], "ss": self.total["ss"]})
+        return pd.DataFrame.from_records(records).set_index("source")
 
 
 def level_ss(y: np.ndarray, codes: np.ndarray) -> float:

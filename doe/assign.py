@@ -91,6 +91,12 @@ def assign(array: OrthogonalArray, factors: list, interactions: list[tuple[str, 
                 f"factor {f.name} has {len(f.levels)} levels; columns of {array.name} hold at most "
                 f"{max(array.levels)}",
             )
+    need = sum(3 if _merge_need(array, f) and array.q == 2 else 1 for f in factors)
+    if need > array.columns:
+        raise DesignFitError(
+            "factors", f"the factors need {need} columns (merged ones 3) but {array.name} has "
+            f"{array.columns}",
+        )  # fmt: skip
     by_name = {f.name: f for f in factors}
     partners: dict[str, list[str]] = {f.name: [] for f in factors}
     for a, b in interactions:
@@ -189,7 +195,7 @@ def _check_explicit(array, factors, interactions, by_name) -> None:
         if f.column in owner:
             raise ColumnError(
                 f"factors.{f.name}.column",
-                f"column {f.column} is already taken by factor {owner[f.column]}",
+                f"column {f.column} is already taken by {owner[f.column]}",
             )
         owner[f.column] = f"factor {f.name}"
     for a, b in interactions:

@@ -19,6 +19,7 @@ The non-generated arrays (L12, L18, L36, L50, L54) are read from ``doe/arrays/*.
 
 from __future__ import annotations
 
+import math
 import re
 from collections import Counter
 from dataclasses import dataclass, field
@@ -250,7 +251,7 @@ def full_factorial(levels: list[int]) -> OrthogonalArray:
     """The full factorial on the given level counts, first factor varying slowest."""
     if not levels or any(int(v) < 2 for v in levels):
         raise DesignFitError("levels", "a full factorial needs at least one factor of >= 2 levels")
-    runs = int(np.prod(levels))
+    runs = math.prod(int(v) for v in levels)
     if runs > 4096:
         raise DesignFitError("array", f"a full factorial of {runs} runs is too large (max 4096)")
     grids = np.meshgrid(*[np.arange(1, v + 1) for v in levels], indexing="ij")

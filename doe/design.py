@@ -241,6 +241,10 @@ def make_design(
         else:
             oa = get_array(array)
             why = "array chosen by the user"
+        if len(factors) > oa.columns:
+            raise DesignFitError(
+                "factors", f"{len(factors)} factors but {oa.name} has {oa.columns} columns"
+            )
         if dof > oa.runs - 1:
             raise DesignFitError(
                 "array", f"{dof} dof needed but {oa.name} has only {oa.runs - 1} (runs - 1)"

@@ -1,0 +1,90 @@
+"""Automatic array choice, interaction assignment, dummy levels, merging, run tables."""
+
+import numpy as np
+import pytest
+
+import doe
+
+F = doe.Factor
+
+
+def test_smallest_array_with_two_error_dof():
+    d = doe.make_design([F(n, [1, 2]) for n in "ABC"])
+    assert d.array == "L8" and d.error_dof == 4 and "4 error dof" in d.reason
+    d = doe.make_design([F(n, [1, 2]) for n in "ABCDEFG"])
+    assert d.array == "L12" and "L8 fits but leaves 0" in d.reason
+    d = doe.make_design([F("A", [1, 2])] + [F(n, [1, 2, 3]) for n in "BCDEFG"])
+    assert d.array == "L18" and d.columns["A"] == 1 and d.dof_needed == 13
+
+
+def test_saturated_choice_when_nothing_leaves_error():
+    # 13 three-level factors: L27 is saturated, L36(2^3 3^13) leaves 9 error dof
+    d = doe.make_design([F(f"X{i}", [1, 2, 3]) for i in range(13)])
+    assert d.array == "L36(2^3 3^13)" and "L27 fits but leaves 0" in d.reason
+    # 40 three-level factors: only L81 holds them, saturated
+    d = doe.make_design([F(f"X{i}", [1, 2, 3]) for i in range(40)])
+    assert d.array == "L81" and d.error_dof == 0 and "pool terms" in d.reason
+
+
+def test_interactions_by_name_assigned_without_clash():
+    d = doe.make_design([F(n, [1, 2]) for n in "ABCD"], interactions=[("A", "B"), ("A", "C")])
+    cols, inter = d.columns, d.interaction_columns
+    assert inter["A×B"] == [cols["A"] ^ cols["B"]] and inter["A×C"] == [cols["A"] ^ cols["C"]]
+    used = list(cols.values()) + inter["A×B"] + inter["A×C"]
+    assert len(used) == len(set(used))
+    assert d.to_dict()["interaction_columns"] == {k: list(v) for k, v in inter.items()}
+
+
+def test_L27_interaction_by_name():
+    d = doe.make_design([F(n, [1, 2, 3]) for n in "ABC"], [("A", "B")], array="L27")
+    assert d.interaction_columns == {"A×B": [3, 4]} and d.dof_needed == 10
+
+
+def test_merged_factor_interaction():
+    d = doe.make_design([F("A", [1, 2, 3, 4]), F("B", [1, 2])], [("A", "B")], array="L16")
+    a = d.merged_columns["A"]
+    b = d.columns["B"]
+    assert sorted(d.interaction_columns["A×B"]) == sorted(c ^ b for c in a)
+    assert d.dof_needed == 7
+
+
+def test_run_table_and_to_dict():
+    d = doe.make_design([F("Speed", [100, 200, 300]), F("Feed", [0.1, 0.2, 0.3])], array="L9")
+    runs = d.run_table()
+    assert runs[0] == {"number": 1, "levels": {"Speed": 100, "Feed": 0.1}}
+    assert runs[5] == {"number": 6, "levels": {"Speed": 200, "Feed": 0.3}}
+    body = d.to_dict()
+    assert body["array"] == "L9" and body["columns"] == {"Speed": 1, "Feed": 2}
+    assert body["error_dof"] == 4 and body["dof_needed"] == 4 and len(body["runs"]) == 9
+    assert body["empty_columns"] == [3, 4]
+    assert d.to_frame().shape == (9, 2)
+
+
+def test_dummy_level_is_recorded():
+    d = doe.make_design(
+        [F("Tool", ["carbide", "cermet"])] + [F(n, [1, 2, 3]) for n in "BC"], array="L9"
+    )
+    assert d.dummy_levels == {"Tool": {"repeated_level": "carbide",
+                                       "column_levels": ["carbide", "cermet", "carbide"]}}  # fmt: skip
+    levels = [r["levels"]["Tool"] for r in d.run_table()]
+    assert levels.count("carbide") == 6 and any("dummy level" in n for n in d.notes)
+
+
+def test_three_level_factor_in_two_level_array_by_merge_and_dummy():
+    d = doe.make_design([F("A", [1, 2, 3]), F("B", [1, 2]), F("C", [1, 2])], array="L8")
+    assert len(d.merged_columns["A"]) == 3 and d.dummy_levels["A"]["column_levels"][3] == 1
+    codes = d.level_codes()["A"]
+    assert np.bincount(codes).tolist() == [4, 2, 2]
+
+
+def test_factor_from_dict_and_explicit_columns():
+    d = doe.make_design([{"name": "A", "levels": [1, 2], "column": 7, "unit": "deg"},
+                         {"name": "B", "levels": [1, 2]}], array="L8")  # fmt: skip
+    assert d.columns["A"] == 7 and d.columns["B"] != 7
+    with pytest.raises(doe.DesignFitError, match="give the array"):
+        doe.make_design([F("A", [1, 2], column=2)])
+
+
+def test_full_factorial_choice_for_small_mixed_problems():
+    d = doe.make_design([F("A", [1, 2]), F("B", [1, 2, 3])])
+    assert d.array == "full factorial 2x3" and d.runs == 6
