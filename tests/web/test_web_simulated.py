@@ -1,0 +1,122 @@
+"""A small simulated study through the dashboard: an L4 of two 2-level factors on a tiny draft
+scene (4 particles per chip, a 0.1 mm cut), created and launched with the form; the page
+follows the runs live until they finish; a finished run's detail page shows the force plot
+with its steady window, the surface profile, the snapshot and the health table.
+"""
+
+from __future__ import annotations
+
+import importlib
+import re
+import time
+
+import pytest
+from playwright.sync_api import expect
+
+RUN_WAIT_S = 240  # four tiny runs in one worker, the first one compiling the kernels
+
+
+def _solver_ready() -> str | None:
+    try:
+        solver = importlib.import_module("solver")
+    except Exception as exc:  # noqa: BLE001 (any import failure means: not ready)
+        return f"solver does not import ({exc})"
+    if not hasattr(solver, "simulate"):
+        return "solver.simulate is not there yet"
+    return None
+
+
+@pytest.fixture(scope="module")
+def simulated_study(open_page, api_json):
+    """Create and launch the L4 through the form; wait on the study page until it is done.
+
+    Returns (study_id, states seen on the page while waiting, the page's console problems).
+    """
+    why = _solver_ready()
+    if why:
+        pytest.skip(f"simulated study: {why}")
+    context, page, watch = open_page()
+    try:
+        page.goto("/#/new")
+        page.fill("#study-name", "tiny L4 draft cut")
+        page.check("input[name=mode][value=simulated]")
+        page.fill("input[name='cut.length_mm']", "0.1")
+        page.fill("input[name='resolution.particles_per_chip']", "4")
+        page.click("#add-factor")
+        page.click("#add-factor")
+        rows = page.locator(".factor-row")
+        expect(rows).to_have_count(2)
+        rows.nth(0).locator("select.param").select_option("tool.rake_deg")
+        rows.nth(0).locator("input.flevels").fill("0, 10")
+        rows.nth(1).locator("select.param").select_option("cut.speed_m_min")
+        rows.nth(1).locator("input.flevels").fill("60, 120")
+        page.select_option("#array", "L4")
+        page.select_option("#response-output", "forces.fc_n_per_mm")
+        page.select_option("#response-characteristic", "smaller_is_better")
+        expect(page.locator("#preview-array")).to_have_text("L4", timeout=10000)
+        expect(page.locator(".run-table tbody tr")).to_have_count(4)
+        page.click("#create-launch")
+        page.wait_for_url(re.compile(r"#/studies/\d+"))
+        study_id = int(re.search(r"#/studies/(\d+)", page.url).group(1))
+        body = api_json(f"/studies/{study_id}")
+        assert body["scene"]["cut"]["length_mm"] == pytest.approx(0.1)
+        assert body["scene"]["resolution"]["particles_per_chip"] == 4
+        assert [f["parameter"] for f in body["factors"]] == ["tool.rake_deg", "cut.speed_m_min"]
+
+        page.click("a.tab >> text=Runs")
+        runs = page.locator("table.runs tbody tr")
+        expect(runs).to_have_count(4)
+        seen: set[str] = set()
+        deadline = time.monotonic() + RUN_WAIT_S
+        while time.monotonic() < deadline:
+            for status in page.locator("table.runs .badge").all_inner_texts():
+                seen.add(status)
+            if page.locator("table.runs .badge", has_text="done").count() == 4:
+                break
+            if page.locator("table.runs .badge", has_text="failed").count():
+                break
+            page.wait_for_timeout(500)
+        statuses = page.locator("table.runs .badge").all_inner_texts()
+        if statuses.count("done") != 4:
+            final = api_json(f"/studies/{study_id}")
+            diag = [(r["number"], r["status"], r.get("diagnosis")) for r in final["runs"]]
+            pytest.fail(f"runs did not all finish in {RUN_WAIT_S} s: {statuses}; {diag}")
+        yield study_id, seen, page, watch
+    finally:
+        context.close()
+
+
+def test_simulated_l4_runs_finish_live(simulated_study, shoot):
+    study_id, seen, page, watch = simulated_study
+    # the page showed the runs moving without a reload
+    assert seen & {"queued", "running"}, f"never saw a queued or running run, only {seen}"
+    assert page.url.endswith(f"#/studies/{study_id}/runs")
+    expect(page.locator(".live-row")).to_contain_text("4 of 4 runs done")
+    sn_cells = page.locator("table.runs td.sn").all_inner_texts()
+    assert all(re.fullmatch(r"−?\d+\.\d\d", t) for t in sn_cells), sn_cells
+    page.click("a.tab >> text=Results")
+    expect(page.locator("table.per-run tbody tr")).to_have_count(4, timeout=15000)
+    expect(page.locator("table.anova tbody tr")).to_have_count(2)
+    expect(page.locator("#main-effects-sn .main-svg").first).to_be_visible()
+    assert not watch.unexpected(), watch.unexpected()
+
+
+def test_run_detail_shows_forces_profile_snapshot_health(simulated_study, shoot):
+    study_id, _, page, watch = simulated_study
+    page.goto(f"/#/studies/{study_id}/runs")
+    page.locator("table.runs tbody tr").first.locator("a").click()
+    page.wait_for_url(re.compile(r"#/runs/\d+"))
+    expect(page.locator("#force-plot .main-svg").first).to_be_visible(timeout=15000)
+    expect(page.locator("#force-plot .scatterlayer .trace")).to_have_count(2)
+    # the steady window is a shaded rectangle
+    expect(page.locator("#force-plot .shapelayer path").first).to_be_attached()
+    expect(page.locator("#profile-plot .main-svg").first).to_be_visible()
+    expect(page.locator("#profile-ra")).to_contain_text(re.compile(r"Ra = \d"))
+    img = page.locator("#snapshot-img")
+    expect(img).to_be_visible()
+    assert page.evaluate("() => document.getElementById('snapshot-img').naturalWidth") > 0
+    health = page.locator("#health table")
+    for label in ("time steps", "particles", "wall time", "NaN/Inf count"):
+        expect(health).to_contain_text(label)
+    shoot(page, "run-detail")
+    assert not watch.unexpected(), watch.unexpected()
