@@ -43,25 +43,40 @@ def cmd_db_upgrade(args: argparse.Namespace) -> int:
 
 
 def cmd_serve(args: argparse.Namespace) -> int:
+    """API + dashboard (+ the supervised workers); SIGTERM/SIGINT stop all of it, exit 0."""
+    import signal
+
     import uvicorn
 
     from api.main import create_app
 
-    settings = _settings()
-    _upgrade(settings)
-    app = create_app(settings, listen_host=args.host)
-    supervisor = None
-    if not args.no_worker:
-        from worker.embedded import Supervisor
+    stop_requested: list[int] = []
 
-        supervisor = Supervisor(settings)
-        supervisor.start()
+    def _note(signum: int, _frame: object) -> None:
+        # uvicorn installs its own handlers while it serves and, once it has shut down,
+        # re-raises the signal it caught: it lands here, and the workers are stopped below
+        # instead of the process dying with them still running.
+        stop_requested.append(signum)
+
+    previous = {sig: signal.signal(sig, _note) for sig in (signal.SIGINT, signal.SIGTERM)}
+    settings = _settings()
+    supervisor = None
     try:
-        config = uvicorn.Config(app, host=args.host, port=args.port, log_level=args.log_level)
-        uvicorn.Server(config).run()
+        _upgrade(settings)
+        app = create_app(settings, listen_host=args.host)
+        if not args.no_worker:
+            from worker.embedded import Supervisor
+
+            supervisor = Supervisor(settings)
+            supervisor.start()
+        if not stop_requested:
+            config = uvicorn.Config(app, host=args.host, port=args.port, log_level=args.log_level)
+            uvicorn.Server(config).run()
     finally:
         if supervisor is not None:
             supervisor.stop()
+        for sig, handler in previous.items():
+            signal.signal(sig, handler)
     return 0
 
 

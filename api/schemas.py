@@ -105,7 +105,9 @@ class SchedulePatch(Body):
 
 
 class ConfirmIn(Body):
-    replicates: int | None = Field(default=None, ge=1, le=50)
+    replicates: int | None = Field(
+        default=None, ge=1, le=50, description="how many confirmation runs to add (default 1)"
+    )
     pool: str = "auto"
     on: Literal["sn", "raw"] = "sn"
     alpha: float = Field(default=0.05, gt=0, lt=1)

@@ -1,5 +1,9 @@
 """Confirmation runs at the predicted optimum, and whether their S/N lands in the interval.
 
+``POST /studies/{id}/confirm`` with ``{"replicates": r}`` adds r confirmation runs (each with
+the study's replicates); asking again adds more, and the interval is then the one for all the
+runs at that optimum. The verdict compares their mean S/N with it.
+
 The confirmation interval for r runs follows taguchi.md §5:
 ±√(F(α; 1, ν_e)·V_e·(1/n_eff + 1/r)). The analysis gives it for r = 1 (``c1``) together with
 the prediction's own half-width (``ci``); since c1² − ci² = F·V_e, the half-width for r runs is
@@ -13,12 +17,16 @@ from typing import Any
 
 from sqlalchemy.orm import Session
 
+import doe
+import solver
 from api.errors import ApiError
 from api.schemas import ConfirmIn
 from api.services import analysis
+from api.services.launch import broker_unavailable
 from api.services.serialize import run_values, sn_of
 from api.services.studies import get_study
 from db.models import Study
+from worker.studies import StudyError
 
 
 def half_width_for(ci: float, c1: float, count: int) -> float:
@@ -29,7 +37,7 @@ def confirmation_body(study: Study) -> dict[str, Any] | None:
     plan = study.confirmation
     if not plan:
         return None
-    runs = [r for r in study.runs if r.kind == "confirmation"]
+    runs = [r for r in study.runs if r.kind == "confirmation" and r.levels == plan["levels"]]
     sns = [sn_of(run_values(r), study.response_characteristic) for r in runs]
     observed = [s for s in sns if s is not None]
     lo, hi = plan["interval"]
@@ -43,8 +51,6 @@ def confirmation_body(study: Study) -> dict[str, Any] | None:
 
 def confirm(session: Session, study_id: int, body: ConfirmIn) -> dict[str, Any]:
     study = get_study(session, study_id)
-    if any(r.kind == "confirmation" for r in study.runs):
-        raise ApiError(409, f"confirmation: study {study_id} already has confirmation runs")
     result = analysis.analyze(study, body.on, body.pool, body.alpha)
     optimum = result["optimum"]
     ci, c1 = optimum.get("ci_half_width"), optimum.get("confirmation_ci_half_width")
@@ -55,14 +61,17 @@ def confirm(session: Session, study_id: int, body: ConfirmIn) -> dict[str, Any]:
             "(pool=auto or pool=D) before confirming",
         )
     count = body.replicates or 1
+    levels = dict(optimum["levels"])
+    earlier = [r for r in study.runs if r.kind == "confirmation" and r.levels == levels]
+    total = len(earlier) + count  # more runs at the same optimum narrow the interval
     predicted = float(optimum["predicted_sn"])
-    half = half_width_for(float(ci), float(c1), count)
+    half = half_width_for(float(ci), float(c1), total)
     plan = {
         "levels": dict(optimum["levels"]),
         "predicted_sn": predicted,
         "interval": [predicted - half, predicted + half],
         "half_width": half,
-        "count": count,
+        "runs_at_levels": total,
         "on": body.on,
         "pool": body.pool,
         "alpha": body.alpha,
@@ -70,7 +79,12 @@ def confirm(session: Session, study_id: int, body: ConfirmIn) -> dict[str, Any]:
     session.rollback()  # the worker's helper writes the runs in its own transaction
     from worker import tasks
 
-    tasks.enqueue_confirmation(study_id, dict(optimum["levels"]), count, plan)
+    try:
+        tasks.enqueue_confirmation(study_id, levels, count, plan)
+    except (StudyError, doe.DoeError, solver.SceneError, solver.CardError):
+        raise
+    except Exception as exc:  # the broker: the confirmation runs exist and stay pending
+        raise broker_unavailable(exc) from exc
     session.expire_all()
     study = get_study(session, study_id)
     from api.services.serialize import run_body

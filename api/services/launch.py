@@ -10,6 +10,13 @@ from api.errors import ApiError
 from api.services.studies import get_study
 
 
+def broker_unavailable(exc: Exception) -> ApiError:
+    return ApiError(
+        503,
+        f"broker: the runs could not be queued ({type(exc).__name__}: {exc}); they stay pending",
+    )
+
+
 def launch(session: Session, study_id: int) -> dict[str, Any]:
     study = get_study(session, study_id)
     if study.mode != "simulated":
@@ -22,7 +29,10 @@ def launch(session: Session, study_id: int) -> dict[str, Any]:
     session.rollback()  # the task helper opens its own transaction
     from worker import tasks
 
-    count = tasks.enqueue_study(study_id)
+    try:
+        count = tasks.enqueue_study(study_id)
+    except Exception as exc:  # the broker, not the request: the runs stay pending
+        raise broker_unavailable(exc) from exc
     session.expire_all()
     study = get_study(session, study_id)
     return {

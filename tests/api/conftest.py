@@ -25,17 +25,20 @@ from db import session as db_session
 from db.models import Base
 from db.settings import Settings
 
+DEFAULT_PG = "postgresql+psycopg://postgres@127.0.0.1:5432/kerf_test"
+
 
 @pytest.fixture(scope="session")
 def postgres_url() -> Iterator[str]:
-    base = os.environ.get("KERF_TEST_DATABASE_URL")
-    if not base:
-        pytest.skip("KERF_TEST_DATABASE_URL is not set (tests/run.sh sets it)")
-    url = make_url(base)
+    # the same server as tests/conftest.py (a real one: a test that cannot reach it fails)
+    url = make_url(os.environ.get("KERF_TEST_DATABASE_URL") or DEFAULT_PG)
     name = f"kerf_api_{uuid.uuid4().hex[:10]}"
     admin = create_engine(url.set(database="postgres"), isolation_level="AUTOCOMMIT")
-    with admin.connect() as conn:
-        conn.execute(text(f'CREATE DATABASE "{name}"'))
+    try:
+        with admin.connect() as conn:
+            conn.execute(text(f'CREATE DATABASE "{name}"'))
+    except Exception as exc:
+        pytest.fail(f"PostgreSQL at {url} does not answer: {exc}")
     test_url = url.set(database=name).render_as_string(hide_password=False)
     db.upgrade(test_url)
     try:

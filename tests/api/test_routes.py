@@ -226,3 +226,20 @@ def test_dashboard_is_served(client, path):
     if path == "/":
         assert response.headers["content-type"].startswith("text/html")
         assert "<html" in response.text.lower()
+
+
+def test_launch_queues_the_pending_runs(client):
+    study = client.post("/api/v1/studies", json=simulated_body()).json()
+    response = client.post(f"/api/v1/studies/{study['id']}/launch")
+    assert response.status_code == 202, response.text
+    body = response.json()
+    assert body["queued"] == list(range(1, 10)) and body["queued_count"] == 9
+    again = client.get(f"/api/v1/studies/{study['id']}").json()
+    assert again["status"] == "queued"
+    assert {r["status"] for r in again["runs"]} == {"queued"}
+    # a second launch has nothing left to queue
+    second = client.post(f"/api/v1/studies/{study['id']}/launch").json()
+    assert second["queued_count"] == 0
+    cancelled = client.post(f"/api/v1/studies/{study['id']}/cancel")
+    assert cancelled.status_code == 200 and cancelled.json()["cancelled"] == 9
+    assert client.get(f"/api/v1/studies/{study['id']}").json()["status"] == "cancelled"

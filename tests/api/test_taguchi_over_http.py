@@ -113,7 +113,15 @@ def test_confirmation_run_verdict(client):
     # the analysis is still over the nine rows only
     again = client.get(f"/api/v1/studies/{study_id}/analysis", params={"pool": "D"}).json()
     assert again["optimum"]["predicted_sn"] == pytest.approx(27.3350, abs=5e-4)
-    assert client.post(f"/api/v1/studies/{study_id}/confirm", json={}).status_code == 409
+
+    # a second confirmation run at the same optimum: the interval for two runs is narrower
+    more = client.post(f"/api/v1/studies/{study_id}/confirm", json={"pool": "D"})
+    assert more.status_code == 202, more.text
+    assert [r["number"] for r in more.json()["runs"]] == [10, 11]
+    lo2, hi2 = more.json()["confirmation"]["interval"]
+    ci, c1 = 2.9491, 4.4586
+    assert (hi2 - lo2) / 2 == pytest.approx((ci**2 + (c1**2 - ci**2) / 2) ** 0.5, abs=5e-4)
+    assert more.json()["confirmation"]["verdict"] == "pending"
 
 
 def test_export_csv_has_every_observation(client):
