@@ -1,9 +1,9 @@
 """N time steps in one compiled call (physics.md §7): the step loop with no Python in it.
 
 The driver calls `run_chunk` about a hundred times per cut (≈ 1 % of the cut each) and does its
-checks, progress and particle reordering in between. Per step: bin + gather neighbours, MLS
-density re-initialisation every `O_REINIT` steps, gradient pass, force pass, tool contact,
-update, tool motion, new Δt. Every step writes one row of the force/time buffers.
+checks, progress and particle reordering in between. Per step: bin the particles, gather the
+neighbours with the gradient pass, force pass, contact + update, MLS density
+re-initialisation every `O_REINIT` steps, tool motion, new Δt. Every step writes one row of the force/time buffers.
 """
 
 from numba import njit
@@ -12,7 +12,7 @@ from solver import contact as ct
 from solver import step as st
 from solver import tool as tl
 from solver.density_reinit import reinitialise_density
-from solver.neighbours import bin_particles, gather_neighbours
+from solver.neighbours import bin_particles
 from solver.timestep import stable_dt
 
 # clock = float64 [t, dt, steps, initial dt]
@@ -43,6 +43,8 @@ def run_chunk(
     particle_cell,
     nbr,
     nnb,
+    nb_dwr,
+    nb_w,
     mat,
     opts,
     tool,
@@ -58,7 +60,6 @@ def run_chunk(
     """Advance until clock[C_T] ≥ t_stop; returns (steps done, reason)."""
     h = opts[st.O_H]
     reinit = int(opts[st.O_REINIT])
-    contact_on = opts[st.O_CONTACT] != 0.0
     s = 0
     while clock[C_T] < t_stop:
         if s >= buf_t.shape[0]:
@@ -67,35 +68,36 @@ def run_chunk(
         lost = bin_particles(state, grid, cell_start, cell_count, cell_particles, particle_cell)
         if lost > 0:
             return s, LOST
-        most = gather_neighbours(
-            state, grid, h, cell_start, cell_particles, particle_cell, nbr, nnb
+        most = st.gradient_pass(
+            state,
+            work,
+            dmg,
+            grid,
+            cell_start,
+            cell_particles,
+            particle_cell,
+            nbr,
+            nnb,
+            nb_dwr,
+            nb_w,
+            mat,
+            opts,
         )
         if most > nbr.shape[1]:
             return s, NEIGHBOUR_OVERFLOW
-        step = int(clock[C_STEP])
-        if reinit > 0 and step > 0 and step % reinit == 0:
-            reinitialise_density(state, work, nbr, nnb, h)
-        st.gradient_pass(state, work, dmg, nbr, nnb, mat, opts)
-        st.force_pass(state, work, temp, nbr, nnb, mat, opts)
-        fx = 0.0
-        fy = 0.0
-        if contact_on:
-            fx, fy, p_tool, p_fric, p_normal = ct.apply_contact(
-                state,
-                work,
-                tool,
-                dt,
-                opts[st.O_CONTACT_D0],
-                opts[st.O_CONTACT_STIFFNESS],
-                opts[st.O_FRICTION],
-                penetration,
-            )
-            ledger[ct.L_TOOL_WORK] += p_tool * dt
-            ledger[ct.L_FRICTION] += p_fric * dt
-            ledger[ct.L_CONTACT] -= p_normal * dt
-        v_max, w_plastic, w_viscous = st.update_pass(state, work, temp, dmg, mat, opts, dt)
+        st.force_pass(state, work, temp, nbr, nnb, nb_dwr, nb_w, mat, opts)
+        v_max, w_plastic, w_viscous, fx, fy, w_tool, w_friction, w_normal = st.update_pass(
+            state, work, temp, dmg, mat, opts, tool, penetration, dt
+        )
+        ledger[ct.L_TOOL_WORK] += w_tool
+        ledger[ct.L_FRICTION] += w_friction
+        ledger[ct.L_CONTACT] -= w_normal
         ledger[ct.L_PLASTIC] += w_plastic
         ledger[ct.L_VISCOUS] += w_viscous
+        step = int(clock[C_STEP]) + 1
+        if reinit > 0 and step % reinit == 0:
+            # on the positions just advanced, with this step's list (moves ≪ h within a step)
+            reinitialise_density(state, work, nbr, nnb, h)
         tool[tl.T_CX] += tool[tl.T_VX] * dt
         tool[tl.T_CY] += tool[tl.T_VY] * dt
         clock[C_T] += dt

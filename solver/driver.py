@@ -128,7 +128,7 @@ class CuttingRun:
         ns = self.ns
         return ch.run_chunk(
             self.state, self.work, self.temp, self.dmg, ns.grid, ns.cell_start, ns.cell_count, ns.cell_particles,
-            ns.particle_cell, ns.nbr, ns.nnb, self.mat, self.opts, self.tool, self.ledger, self.penetration,
+            ns.particle_cell, ns.nbr, ns.nnb, ns.nb_dwr, ns.nb_w, self.mat, self.opts, self.tool, self.ledger, self.penetration,
             self.clock, t_stop, *self.buffers,
         )  # fmt: skip
 

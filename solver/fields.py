@@ -25,8 +25,7 @@ MASS = 14  # m = ρ0 dx² per unit width
 FIXED = 15  # 1.0: velocity prescribed (held), e.g. clamped rows, a piston
 EPS_P_RATE = 16  # plastic strain rate of the last step, 1/s
 FREE = 17  # 1.0 on the free surface (from the kernel-correction matrix)
-FROZEN = 18  # 1.0: far ahead of the tool and at rest, skipped (see step.py)
-N_STATE = 19
+N_STATE = 18
 
 # work rows
 GXX = 0  # velocity gradient ∂v_x/∂x
@@ -43,6 +42,5 @@ RXX = 10  # Gray 2001 artificial stress tensor R (Pa·m³/kg² units of σ/ρ²)
 RYY = 11
 RXY = 12
 VISC_DE = 13  # viscous part of de/dt, W/kg (for the energy ledger)
-FRIC_Q = 14  # friction heating power into the particle, W per metre of width
-RHO_NEW = 15  # scratch for the MLS density re-initialisation
-N_WORK = 16
+RHO_NEW = 14  # scratch for the MLS density re-initialisation
+N_WORK = 15

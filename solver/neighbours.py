@@ -3,16 +3,16 @@
 
 A fixed grid of square cells of side ≥ 2h covers a generous box around the workpiece; a
 particle that leaves the box is *lost* (an instability check, driver.py). Every step a
-counting sort bins the particles (O(N), no allocation) and each particle gathers the
-neighbours inside 2h from its 3 × 3 cells into one row of `nbr`; every pass of that step
-reuses the list. Between chunks the driver reorders the particles by cell (`cell_order`) so
+counting sort bins the particles (O(N), no allocation); the gradient pass (step.py) then
+gathers, for each particle, the neighbours inside 2h from its 3 × 3 cells into one row of
+`nbr` (with their kernel values), and every later pass of that step reuses the list. Between chunks the driver reorders the particles by cell (`cell_order`) so
 that neighbours sit close in memory.
 """
 
 import math
 
 import numpy as np
-from numba import njit, prange
+from numba import njit
 
 from solver import fields as f
 
@@ -76,41 +76,6 @@ def bin_particles(state, grid, cell_start, cell_count, cell_particles, particle_
     return lost
 
 
-@njit(cache=True, fastmath=False, parallel=True)
-def gather_neighbours(state, grid, h, cell_start, cell_particles, particle_cell, nbr, nnb):
-    """Fill nbr[i, :nnb[i]] with every j ≠ i closer than 2h; returns the largest count found
-    (a count above nbr.shape[1] means the list overflowed and was cut)."""
-    n = state.shape[1]
-    nx = int(grid[G_NX])
-    ny = int(grid[G_NY])
-    k_max = nbr.shape[1]
-    r2_max = 4.0 * h * h
-    most = 0
-    for i in prange(n):
-        xi = state[f.X, i]
-        yi = state[f.Y, i]
-        c = particle_cell[i]
-        cx = c % nx
-        cy = c // nx
-        k = 0
-        for jy in range(max(cy - 1, 0), min(cy + 2, ny)):
-            for jx in range(max(cx - 1, 0), min(cx + 2, nx)):
-                cc = jy * nx + jx
-                for a in range(cell_start[cc], cell_start[cc + 1]):
-                    j = cell_particles[a]
-                    if j == i:
-                        continue
-                    dx = xi - state[f.X, j]
-                    dy = yi - state[f.Y, j]
-                    if dx * dx + dy * dy < r2_max:
-                        if k < k_max:
-                            nbr[i, k] = j
-                        k += 1
-        nnb[i] = min(k, k_max)
-        most = max(most, k)
-    return most
-
-
 def cell_order(state, grid):
     """Permutation that sorts particles by cell (row-major), stable within a cell."""
     fx = np.clip((state[f.X] - grid[G_X0]) / grid[G_CELL], 0, grid[G_NX] - 1).astype(np.int64)
@@ -130,10 +95,13 @@ class NeighbourSearch:
         self.particle_cell = np.zeros(n_particles, dtype=np.int64)
         self.nbr = np.zeros((n_particles, max_neighbours(smoothing_ratio)), dtype=np.int32)
         self.nnb = np.zeros(n_particles, dtype=np.int32)
+        self.nb_dwr = np.zeros(self.nbr.shape)  # (1/r)∂W/∂r of each listed pair
+        self.nb_w = np.zeros(self.nbr.shape)  # W of each listed pair
 
-    def build(self, state: np.ndarray, h: float) -> tuple[int, int]:
-        """Bin and gather once (outside the compiled loop: tests, set-up); (lost, most)."""
-        lost = bin_particles(
+    def bin(self, state: np.ndarray) -> int:
+        """Bin the particles (outside the compiled loop: tests, set-up); returns how many are lost.
+        `step.gradient_pass` then gathers the neighbour list."""
+        return bin_particles(
             state,
             self.grid,
             self.cell_start,
@@ -141,14 +109,3 @@ class NeighbourSearch:
             self.cell_particles,
             self.particle_cell,
         )
-        most = gather_neighbours(
-            state,
-            self.grid,
-            h,
-            self.cell_start,
-            self.cell_particles,
-            self.particle_cell,
-            self.nbr,
-            self.nnb,
-        )
-        return lost, most

@@ -11,8 +11,7 @@ One step (one derivative evaluation, symplectic Euler: v first, then x with the 
    de_i/dt = ½ Σ_j m_j (v_j − v_i) · (σ_i/ρ_i² + σ_j/ρ_j² − Π_ij I + f_ijⁿ(R_i + R_j)) · ∇_i W_ij,
    (so that kinetic + internal energy changes only by the work of the contact forces),
    XSPH and Brookshaw conduction;
-4. contact with the tool (contact.py);
-5. `update_pass`: v, x, continuity dρ/dt = −ρ tr(∇v), Jaumann stress rate, radial return,
+4. `update_pass`: tool contact (contact.py), v, x, continuity dρ/dt = −ρ tr(∇v), Jaumann stress rate, radial return,
    temperature, damage.
 Fixed particles (state[FIXED] = 1) keep their prescribed velocity but otherwise take part.
 """
@@ -25,10 +24,12 @@ from solver import fields as f
 from solver import material_params as mp
 from solver.artificial_stress import artificial_stress
 from solver.artificial_viscosity import monaghan_pi
+from solver.contact import contact_force
 from solver.damage import failure_strain
 from solver.eos import pressure
 from solver.jaumann import deviatoric_stress_rate
 from solver.kernel import dw_dr_over_r, w
+from solver.neighbours import G_NX, G_NY
 from solver.plasticity import plastic_increment, von_mises
 from solver.thermal import (
     FRICTION_HEAT_TO_WORKPIECE,
@@ -37,6 +38,7 @@ from solver.thermal import (
     brookshaw_pair,
     plastic_heating_rate,
 )
+from solver.tool import T_VX, T_VY
 from solver.xsph import xsph_pair
 
 # opts = float64 array of the run's numerical options
@@ -68,18 +70,38 @@ AS_EXPONENT = 4
 
 
 @njit(cache=True, fastmath=False, parallel=True)
-def gradient_pass(state, work, dmg, nbr, nnb, mat, opts):
-    """Velocity gradient (∇v)_i = [Σ_j V_j (v_j − v_i) ⊗ ∇_i W_ij] L_i, with
-    L_i = [Σ_j V_j (x_j − x_i) ⊗ ∇_i W_ij]⁻¹ (lifted to eigenvalues ≥ CORRECTION_LAMBDA_FLOOR
-    where near-singular); also p_i from the EOS and the artificial stress R_i."""
+def gradient_pass(
+    state,
+    work,
+    dmg,
+    grid,
+    cell_start,
+    cell_particles,
+    particle_cell,
+    nbr,
+    nnb,
+    nb_dwr,
+    nb_w,
+    mat,
+    opts,
+):
+    """Gather the neighbour list and, in the same sweep, the velocity gradient
+    (∇v)_i = [Σ_j V_j (v_j − v_i) ⊗ ∇_i W_ij] L_i, L_i = [Σ_j V_j (x_j − x_i) ⊗ ∇_i W_ij]⁻¹
+    (lifted to eigenvalues ≥ CORRECTION_LAMBDA_FLOOR where near-singular); then p_i (EOS) and
+    the artificial stress R_i. Keeps (1/r)∂W/∂r and W of every pair for the force pass.
+    Particles must be binned first (neighbours.bin_particles). Returns the largest neighbour
+    count met (above nbr.shape[1]: the list overflowed and was cut)."""
     n = state.shape[1]
     h = opts[O_H]
     correct = opts[O_KERNEL_CORRECTION] != 0.0
     eps_as = opts[O_ART_STRESS]
     damage_on = opts[O_DAMAGE] != 0.0
+    nx = int(grid[G_NX])
+    ny = int(grid[G_NY])
+    k_max = nbr.shape[1]
+    r2_max = 4.0 * h * h
+    most = 0
     for i in prange(n):
-        if state[f.FROZEN, i] != 0.0:
-            continue
         xi = state[f.X, i]
         yi = state[f.Y, i]
         vxi = state[f.VX, i]
@@ -91,23 +113,43 @@ def gradient_pass(state, work, dmg, nbr, nnb, mat, opts):
         g01 = 0.0
         g10 = 0.0
         g11 = 0.0
-        for k in range(nnb[i]):
-            j = nbr[i, k]
-            dx = xi - state[f.X, j]
-            dy = yi - state[f.Y, j]
-            dwr = dw_dr_over_r(math.sqrt(dx * dx + dy * dy), h)
-            vol = state[f.MASS, j] / state[f.RHO, j]
-            gx = vol * dx * dwr
-            gy = vol * dy * dwr
-            m00 -= dx * gx
-            m01 -= dx * gy
-            m11 -= dy * gy
-            dvx = state[f.VX, j] - vxi
-            dvy = state[f.VY, j] - vyi
-            g00 += dvx * gx
-            g01 += dvx * gy
-            g10 += dvy * gx
-            g11 += dvy * gy
+        cell = particle_cell[i]
+        cx = cell % nx
+        cy = cell // nx
+        k = 0
+        for jy in range(max(cy - 1, 0), min(cy + 2, ny)):
+            for jx in range(max(cx - 1, 0), min(cx + 2, nx)):
+                cc = jy * nx + jx
+                for a in range(cell_start[cc], cell_start[cc + 1]):
+                    j = cell_particles[a]
+                    dx = xi - state[f.X, j]
+                    dy = yi - state[f.Y, j]
+                    r2 = dx * dx + dy * dy
+                    if r2 >= r2_max or j == i:
+                        continue
+                    if k >= k_max:
+                        k += 1
+                        continue
+                    r = math.sqrt(r2)
+                    dwr = dw_dr_over_r(r, h)
+                    nbr[i, k] = j
+                    nb_dwr[i, k] = dwr
+                    nb_w[i, k] = w(r, h)
+                    k += 1
+                    vol = state[f.MASS, j] / state[f.RHO, j]
+                    gx = vol * dx * dwr
+                    gy = vol * dy * dwr
+                    m00 -= dx * gx
+                    m01 -= dx * gy
+                    m11 -= dy * gy
+                    dvx = state[f.VX, j] - vxi
+                    dvy = state[f.VY, j] - vyi
+                    g00 += dvx * gx
+                    g01 += dvx * gy
+                    g10 += dvy * gx
+                    g11 += dvy * gy
+        nnb[i] = min(k, k_max)
+        most = max(most, k)
         half_tr = 0.5 * (m00 + m11)
         lam_min = half_tr - math.sqrt(0.25 * (m00 - m11) ** 2 + m01 * m01)
         state[f.FREE, i] = 1.0 if lam_min < FREE_SURFACE_LAMBDA else 0.0
@@ -139,10 +181,11 @@ def gradient_pass(state, work, dmg, nbr, nnb, mat, opts):
             work[f.RXX, i] = rxx
             work[f.RYY, i] = ryy
             work[f.RXY, i] = rxy
+    return most
 
 
 @njit(cache=True, fastmath=False, parallel=True)
-def force_pass(state, work, temp, nbr, nnb, mat, opts):
+def force_pass(state, work, temp, nbr, nnb, nb_dwr, nb_w, mat, opts):
     """Accelerations, de/dt (and its viscous part), XSPH correction and conduction dT/dt."""
     n = state.shape[1]
     h = opts[O_H]
@@ -155,8 +198,6 @@ def force_pass(state, work, temp, nbr, nnb, mat, opts):
     conduct = opts[O_THERMAL] == THERMAL_CONDUCTION
     k_th = mat[mp.CONDUCTIVITY]
     for i in prange(n):
-        if state[f.FROZEN, i] != 0.0:
-            continue
         xi = state[f.X, i]
         yi = state[f.Y, i]
         vxi = state[f.VX, i]
@@ -180,8 +221,7 @@ def force_pass(state, work, temp, nbr, nnb, mat, opts):
             dx = xi - state[f.X, j]
             dy = yi - state[f.Y, j]
             r2 = dx * dx + dy * dy
-            r = math.sqrt(r2)
-            dwr = dw_dr_over_r(r, h)
+            dwr = nb_dwr[i, k]
             gx = dx * dwr
             gy = dy * dwr
             rhoj = state[f.RHO, j]
@@ -195,7 +235,7 @@ def force_pass(state, work, temp, nbr, nnb, mat, opts):
             rho_mean = 0.5 * (rhoi + rhoj)
             visc = monaghan_pi(vdx * dx + vdy * dy, r2, h, c, rho_mean, alpha, beta)
             if as_on or eps_xsph > 0.0:
-                wij = w(r, h)
+                wij = nb_w[i, k]
                 if as_on:
                     fr = wij * inv_w_dx
                     fr = fr * fr
@@ -227,24 +267,61 @@ def force_pass(state, work, temp, nbr, nnb, mat, opts):
 
 
 @njit(cache=True, fastmath=False, parallel=True)
-def update_pass(state, work, temp, dmg, mat, opts, dt):
-    """Advance every particle by dt; returns (|v|max, plastic work, viscous work) per metre."""
+def update_pass(state, work, temp, dmg, mat, opts, tool, penetration, dt):
+    """Tool contact (contact.py) and the advance of every particle by dt.
+
+    Returns (|v|max, plastic work, viscous work, ΣF_x, ΣF_y on the particles, tool work,
+    friction work, normal-contact work on the relative motion), energies in J per metre of
+    this step. `penetration[i]` keeps the deepest penetration −d of each particle (m)."""
     n = state.shape[1]
     g_pa = mat[mp.SHEAR]
     cp = mat[mp.CP]
     t_room = mat[mp.T_ROOM]
     thermal = opts[O_THERMAL]
     damage_on = opts[O_DAMAGE] != 0.0
+    contact_on = opts[O_CONTACT] != 0.0
+    d0 = opts[O_CONTACT_D0]
+    stiffness = opts[O_CONTACT_STIFFNESS]
+    mu = opts[O_FRICTION]
     v_max = 0.0
     plastic_work = 0.0
     viscous_work = 0.0
+    fx_sum = 0.0
+    fy_sum = 0.0
+    tool_work = 0.0
+    friction_work = 0.0
+    normal_work = 0.0
     for i in prange(n):
-        if state[f.FROZEN, i] != 0.0:
-            continue
         m = state[f.MASS, i]
+        q_friction = 0.0
         if state[f.FIXED, i] == 0.0:
-            state[f.VX, i] += dt * work[f.AX, i]
-            state[f.VY, i] += dt * work[f.AY, i]
+            ax = work[f.AX, i]
+            ay = work[f.AY, i]
+            if contact_on:
+                fx, fy, q_friction, p_normal, d = contact_force(
+                    state[f.X, i],
+                    state[f.Y, i],
+                    state[f.VX, i],
+                    state[f.VY, i],
+                    m,
+                    tool,
+                    dt,
+                    d0,
+                    stiffness,
+                    mu,
+                )
+                if d < d0:
+                    if -d > penetration[i]:
+                        penetration[i] = -d
+                    ax += fx / m
+                    ay += fy / m
+                    fx_sum += fx
+                    fy_sum += fy
+                    tool_work += (fx * tool[T_VX] + fy * tool[T_VY]) * dt
+                    friction_work += q_friction * dt
+                    normal_work += p_normal * dt
+            state[f.VX, i] += dt * ax
+            state[f.VY, i] += dt * ay
             state[f.X, i] += dt * (state[f.VX, i] + work[f.XSPH_X, i])
             state[f.Y, i] += dt * (state[f.VY, i] + work[f.XSPH_Y, i])
         else:
@@ -298,10 +375,10 @@ def update_pass(state, work, temp, dmg, mat, opts, dt):
         state[f.EPS_P_RATE, i] = rate
         if thermal != THERMAL_OFF:
             dtemp = plastic_heating_rate(sigma_y, rate, rho, cp)
-            dtemp += FRICTION_HEAT_TO_WORKPIECE * work[f.FRIC_Q, i] / (m * cp)
+            dtemp += FRICTION_HEAT_TO_WORKPIECE * q_friction / (m * cp)
             dtemp += work[f.DT_COND, i]
             temp[i] += dt * dtemp
         if damage_on and not failed and d_eps > 0.0:
             eps_f = failure_strain(state[f.P, i], sigma_y, rate, temperature, mat)
             dmg[i] += d_eps / eps_f
-    return v_max, plastic_work, viscous_work
+    return v_max, plastic_work, viscous_work, fx_sum, fy_sum, tool_work, friction_work, normal_work
