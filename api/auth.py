@@ -9,7 +9,7 @@ from __future__ import annotations
 import hashlib
 import ipaddress
 import secrets
-from datetime import UTC, datetime
+from datetime import UTC, datetime, timedelta
 
 from sqlalchemy import select
 from sqlalchemy.orm import Session
@@ -51,8 +51,8 @@ def create_token(session: Session, name: str, scope: str = "write") -> str:
     if scope not in SCOPES:
         raise ApiError(422, f"scope: must be one of {', '.join(SCOPES)}, not {scope!r}")
     name = name.strip()
-    if not name:
-        raise ApiError(422, "name: must not be empty")
+    if not name or len(name) > 200:
+        raise ApiError(422, "name: must be 1 to 200 characters")
     existing = session.scalar(
         select(ApiToken).where(ApiToken.name == name, ApiToken.revoked_at.is_(None))
     )
@@ -92,9 +92,16 @@ def revoke_token(session: Session, name: str) -> int:
     return len(rows)
 
 
+LAST_USED_RESOLUTION = timedelta(minutes=1)  # at most one write per token per minute
+
+
 def lookup(session: Session, raw: str) -> ApiToken | None:
-    """The live token with that raw value, or None."""
+    """The live token with that raw value, or None; notes when it was last used."""
     token = session.scalar(select(ApiToken).where(ApiToken.token_hash == hash_token(raw)))
     if token is None or token.revoked_at is not None:
         return None
+    now = datetime.now(UTC)
+    if token.last_used_at is None or now - token.last_used_at > LAST_USED_RESOLUTION:
+        token.last_used_at = now
+        session.commit()
     return token

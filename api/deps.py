@@ -5,7 +5,7 @@ from __future__ import annotations
 from collections.abc import Iterator
 from typing import Annotated
 
-from fastapi import Depends, Request
+from fastapi import Depends, Path, Request
 from fastapi.security import HTTPAuthorizationCredentials, HTTPBearer
 from sqlalchemy.orm import Session
 
@@ -69,3 +69,11 @@ WriteToken = Annotated[object, Depends(require_write)]
 
 def caller_name(token) -> str | None:
     return None if token is None else token.name
+
+
+# ids are 32-bit integers in both databases: a larger number is a 422, not a driver overflow
+MAX_ID = 2_147_483_647
+StudyId = Annotated[int, Path(ge=1, le=MAX_ID, description="study id")]
+RunId = Annotated[int, Path(ge=1, le=MAX_ID, description="run id")]
+RunNumber = Annotated[int, Path(ge=1, le=MAX_ID, description="1-based run number")]
+ScheduleId = Annotated[int, Path(ge=1, le=MAX_ID, description="schedule id")]

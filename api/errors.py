@@ -66,9 +66,36 @@ def _message(error: dict[str, Any]) -> str:
     return f"{path}: {msg}" if path else msg
 
 
+# pydantic names the branch of a union in the location: ("levels", 1, "float")
+_UNION_BRANCHES = {
+    "float": "a number",
+    "int": "a number",
+    "str": "a string",
+    "bool": "true/false",
+}
+
+
+def _merge_unions(errors: list[dict[str, Any]]) -> list[dict[str, Any]]:
+    merged: dict[tuple, dict[str, Any]] = {}
+    out: list[dict[str, Any]] = []
+    for error in errors:
+        loc = tuple(error.get("loc", ()))
+        if len(loc) > 1 and loc[-1] in _UNION_BRANCHES:
+            key = loc[:-1]
+            if key not in merged:
+                merged[key] = {**error, "loc": key, "type": "union", "branches": []}
+                out.append(merged[key])
+            if _UNION_BRANCHES[loc[-1]] not in merged[key]["branches"]:
+                merged[key]["branches"].append(_UNION_BRANCHES[loc[-1]])
+            merged[key]["msg"] = "must be " + " or ".join(merged[key]["branches"])
+        else:
+            out.append(error)
+    return out
+
+
 def readable(errors: Iterable[dict[str, Any]]) -> str:
     seen: list[str] = []
-    for error in errors:
+    for error in _merge_unions(list(errors)):
         line = _message(error)
         if line not in seen:
             seen.append(line)

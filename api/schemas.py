@@ -27,10 +27,12 @@ class Body(BaseModel):
 
 class FactorIn(Body):
     name: str = Field(min_length=1, max_length=40)
-    levels: list[Level] = Field(min_length=2)
-    unit: str | None = None
+    levels: list[Level] = Field(min_length=2, max_length=64)
+    unit: str | None = Field(default=None, max_length=32)
     parameter: str | None = Field(
-        default=None, description="scene field the factor sets; required for simulated studies"
+        default=None,
+        max_length=100,
+        description="scene field the factor sets; required for simulated studies",
     )
     column: int | None = Field(default=None, ge=1, description="1-based array column")
 
@@ -49,6 +51,7 @@ class ResponseIn(Body):
     output: str = Field(
         default="surface.ra_um",
         min_length=1,
+        max_length=100,
         description='dot path into the run result, e.g. "surface.ra_um"',
     )
     characteristic: Characteristic = "smaller_is_better"
@@ -57,9 +60,11 @@ class ResponseIn(Body):
 class DesignIn(Body):
     """The part of a study that fixes the design: factors, interactions, array."""
 
-    array: str | None = Field(default=None, description="chosen automatically when absent")
-    factors: list[FactorIn] = Field(min_length=1)
-    interactions: list[tuple[str, str]] = Field(default_factory=list)
+    array: str | None = Field(
+        default=None, max_length=16, description="chosen automatically when absent"
+    )
+    factors: list[FactorIn] = Field(min_length=1, max_length=63)
+    interactions: list[tuple[str, str]] = Field(default_factory=list, max_length=100)
 
 
 class StudyIn(DesignIn):
@@ -92,7 +97,9 @@ class ObservationsIn(Body):
 
 class ScheduleIn(Body):
     name: str | None = Field(default=None, max_length=200)
-    cron: str = Field(min_length=1, description='five-field cron expression, e.g. "0 2 * * *"')
+    cron: str = Field(
+        min_length=1, max_length=100, description='five-field cron expression, e.g. "0 2 * * *"'
+    )
     template: StudyIn
     enabled: bool = True
     launch: bool = True
@@ -100,8 +107,8 @@ class ScheduleIn(Body):
 
 class SchedulePatch(Body):
     enabled: bool | None = None
-    cron: str | None = None
-    name: str | None = None
+    cron: str | None = Field(default=None, min_length=1, max_length=100)
+    name: str | None = Field(default=None, max_length=200)
 
 
 class ConfirmIn(Body):

@@ -6,7 +6,7 @@ from typing import Any
 
 from fastapi import APIRouter, status
 
-from api.deps import ReadAccess, SessionDep, SettingsDep, WriteAccess
+from api.deps import ReadAccess, ScheduleId, SessionDep, SettingsDep, WriteAccess
 from api.schemas import ScheduleIn, SchedulePatch
 from api.services import schedules
 
@@ -24,10 +24,12 @@ def create_schedule(body: ScheduleIn, session: SessionDep, settings: SettingsDep
 
 
 @router.get("/{schedule_id}", dependencies=[ReadAccess])
-def get_schedule(schedule_id: int, session: SessionDep) -> dict[str, Any]:
+def get_schedule(schedule_id: ScheduleId, session: SessionDep) -> dict[str, Any]:
     return schedules.get(session, schedule_id)
 
 
 @router.patch("/{schedule_id}", dependencies=[WriteAccess])
-def patch_schedule(schedule_id: int, body: SchedulePatch, session: SessionDep) -> dict[str, Any]:
+def patch_schedule(
+    schedule_id: ScheduleId, body: SchedulePatch, session: SessionDep
+) -> dict[str, Any]:
     return schedules.patch(session, schedule_id, body)

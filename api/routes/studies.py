@@ -6,7 +6,17 @@ from typing import Any, Literal
 
 from fastapi import APIRouter, Query, Response, status
 
-from api.deps import ReadAccess, SessionDep, SettingsDep, WriteAccess, WriteToken, caller_name
+from api.deps import (
+    MAX_ID,
+    ReadAccess,
+    RunNumber,
+    SessionDep,
+    SettingsDep,
+    StudyId,
+    WriteAccess,
+    WriteToken,
+    caller_name,
+)
 from api.schemas import ConfirmIn, ObservationsIn, StudyIn
 from api.services import analysis, confirmation, export, launch, studies
 from api.services.serialize import run_body
@@ -29,20 +39,20 @@ def list_studies(
     status: StudyStatus | None = None,
     q: str | None = Query(default=None, max_length=200, description="name contains"),
     limit: int = Query(default=50, ge=1, le=500),
-    offset: int = Query(default=0, ge=0),
+    offset: int = Query(default=0, ge=0, le=MAX_ID),
 ) -> dict[str, Any]:
     return studies.list_studies(session, status, q, limit, offset)
 
 
 @router.get("/{study_id}", dependencies=[ReadAccess])
-def get_study(study_id: int, session: SessionDep) -> dict[str, Any]:
+def get_study(study_id: StudyId, session: SessionDep) -> dict[str, Any]:
     return studies.body_of(session, study_id)
 
 
 @router.put("/{study_id}/runs/{number}/observations")
 def put_observations(
-    study_id: int,
-    number: int,
+    study_id: StudyId,
+    number: RunNumber,
     body: ObservationsIn,
     session: SessionDep,
     token: WriteToken,
@@ -56,12 +66,12 @@ def put_observations(
 
 
 @router.post("/{study_id}/launch", status_code=status.HTTP_202_ACCEPTED, dependencies=[WriteAccess])
-def launch_study(study_id: int, session: SessionDep) -> dict[str, Any]:
+def launch_study(study_id: StudyId, session: SessionDep) -> dict[str, Any]:
     return launch.launch(session, study_id)
 
 
 @router.post("/{study_id}/cancel", dependencies=[WriteAccess])
-def cancel_study(study_id: int, session: SessionDep) -> dict[str, Any]:
+def cancel_study(study_id: StudyId, session: SessionDep) -> dict[str, Any]:
     studies.get_study(session, study_id)
     cancelled = studies.cancel(session, study_id)
     session.commit()
@@ -72,14 +82,14 @@ def cancel_study(study_id: int, session: SessionDep) -> dict[str, Any]:
     "/{study_id}/confirm", status_code=status.HTTP_202_ACCEPTED, dependencies=[WriteAccess]
 )
 def confirm_study(
-    study_id: int, session: SessionDep, body: ConfirmIn | None = None
+    study_id: StudyId, session: SessionDep, body: ConfirmIn | None = None
 ) -> dict[str, Any]:
     return confirmation.confirm(session, study_id, body or ConfirmIn())
 
 
 @router.get("/{study_id}/analysis", dependencies=[ReadAccess])
 def get_analysis(
-    study_id: int,
+    study_id: StudyId,
     session: SessionDep,
     on: Literal["sn", "raw"] = "sn",
     pool: str = Query(default="none", max_length=500, description="none | auto | A,B"),
@@ -89,7 +99,7 @@ def get_analysis(
 
 
 @router.get("/{study_id}/export.csv", dependencies=[ReadAccess], response_class=Response)
-def export_csv(study_id: int, session: SessionDep) -> Response:
+def export_csv(study_id: StudyId, session: SessionDep) -> Response:
     study = studies.get_study(session, study_id)
     return Response(
         export.study_csv(study),

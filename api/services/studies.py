@@ -54,12 +54,23 @@ def check_parameters(body: StudyIn) -> None:
         used[factor.parameter] = i
 
 
+def check_replicates(body: StudyIn) -> None:
+    characteristic = body.response.characteristic
+    if characteristic.startswith("nominal_is_best") and body.replicates < 2:
+        raise ApiError(
+            422,
+            f"replicates: {characteristic} needs at least 2 replicates per run "
+            "(its S/N uses the standard deviation)",
+        )
+
+
 def create_study(
     session: Session, body: StudyIn, settings: Settings, schedule_id: int | None = None
 ) -> Study:
     """Check, then write the study with its factors and pending runs (flushed, not committed)."""
     designs.check_names(body)
     check_parameters(body)
+    check_replicates(body)
     request = body.model_dump(mode="json")
     return service.create_study(session, request, settings=settings, schedule_id=schedule_id)
 

@@ -113,6 +113,7 @@ def test_tokens_are_hashed_at_rest_and_revocable(open_app):
         assert listed[0]["name"] == "robot" and "token_hash" not in listed[0]
     assert open_app.get("/api/v1/studies", headers=bearer(raw)).status_code == 200
     with Session(open_app.app.state.engine) as session:
+        assert session.scalars(select(ApiToken)).one().last_used_at is not None
         assert auth.revoke_token(session, "robot") == 1
     assert open_app.get("/api/v1/studies", headers=bearer(raw)).status_code == 401
     with Session(open_app.app.state.engine) as session:

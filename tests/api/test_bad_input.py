@@ -54,6 +54,18 @@ BAD_STUDIES = {
         ["response.characteristic"],
     ),
     "replicates zero": (study_body(replicates=0), 422, ["replicates"]),
+    "nominal-is-best with one replicate": (
+        study_body(replicates=1, response={"output": "x", "characteristic": "nominal_is_best"}),
+        422,
+        ["replicates", "at least 2"],
+    ),
+    "a level that is neither number nor name": (
+        with_factor(study_body(), 0, levels=[1, {"a": 1}, 3]),
+        422,
+        ["factors[0].levels[1]: must be a number or a string"],
+    ),
+    "a column the array does not have": (with_factor(study_body(), 0, column=9), 422, ["column"]),
+    "a body that is not an object": ([1, 2], 422, ["body"]),
     "duplicate factor names": (
         with_factor(study_body(), 1, name="A"),
         422,

@@ -228,7 +228,23 @@ def test_dashboard_is_served(client, path):
         assert "<html" in response.text.lower()
 
 
-def test_launch_queues_the_pending_runs(client):
+@pytest.fixture(params=["sqlite-broker", "redis-broker"])
+def launch_client(request, backend, make_settings, tmp_path):
+    """The embedded broker (kombu SQLAlchemy on SQLite) and Redis."""
+    from fastapi.testclient import TestClient
+
+    from api.main import create_app
+
+    if request.param == "redis-broker":
+        settings = make_settings(backend, broker_url=request.getfixturevalue("redis_url"))
+    else:
+        settings = make_settings(backend)
+    with TestClient(create_app(settings)) as client:
+        yield client
+
+
+def test_launch_queues_the_pending_runs(launch_client):
+    client = launch_client
     study = client.post("/api/v1/studies", json=simulated_body()).json()
     response = client.post(f"/api/v1/studies/{study['id']}/launch")
     assert response.status_code == 202, response.text
@@ -243,3 +259,18 @@ def test_launch_queues_the_pending_runs(client):
     cancelled = client.post(f"/api/v1/studies/{study['id']}/cancel")
     assert cancelled.status_code == 200 and cancelled.json()["cancelled"] == 9
     assert client.get(f"/api/v1/studies/{study['id']}").json()["status"] == "cancelled"
+
+
+def test_launch_with_the_broker_down_is_503_and_runs_stay_pending(sqlite_url, make_settings):
+    from fastapi.testclient import TestClient
+
+    from api.main import create_app
+
+    settings = make_settings(sqlite_url, broker_url="redis://127.0.0.1:1/0")
+    with TestClient(create_app(settings)) as client:
+        study = client.post("/api/v1/studies", json=simulated_body()).json()
+        response = client.post(f"/api/v1/studies/{study['id']}/launch")
+        assert response.status_code == 503
+        assert response.json()["detail"].startswith("broker:")
+        again = client.get(f"/api/v1/studies/{study['id']}").json()
+        assert {r["status"] for r in again["runs"]} == {"pending"}
