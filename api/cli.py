@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import argparse
 import importlib
+import os
 import sys
 from collections.abc import Sequence
 
@@ -64,6 +65,12 @@ def cmd_serve(args: argparse.Namespace) -> int:
     try:
         _upgrade(settings)
         app = create_app(settings, listen_host=args.host)
+        if app.state.token_required:
+            print(
+                f"kerf serve: listening on {args.host}: every request needs a bearer token "
+                "(kerf token create NAME); /health stays open",
+                file=sys.stderr,
+            )
         if not args.no_worker:
             from worker.embedded import Supervisor
 
@@ -177,6 +184,28 @@ def _dispatch(module: str, function: str, argv: Sequence[str], what: str) -> int
     return int(entry(list(argv)) or 0)
 
 
+def _connection_options(parser: argparse.ArgumentParser, default: object) -> None:
+    """``--url``, ``--token``, ``--json``; ``default=SUPPRESS`` leaves the outer value alone."""
+    suppress = default is argparse.SUPPRESS
+    url = os.environ.get("KERF_URL", client.DEFAULT_URL)
+    parser.add_argument(
+        "--url",
+        default=argparse.SUPPRESS if suppress else url,
+        help=f"server (default $KERF_URL or {client.DEFAULT_URL})",
+    )
+    parser.add_argument(
+        "--token",
+        default=argparse.SUPPRESS if suppress else None,
+        help="bearer token (default $KERF_TOKEN)",
+    )
+    parser.add_argument(
+        "--json",
+        action="store_true",
+        default=argparse.SUPPRESS if suppress else False,
+        help="print the JSON body",
+    )
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="kerf", description="Kerf: a virtual machining laboratory"
@@ -220,17 +249,16 @@ def build_parser() -> argparse.ArgumentParser:
     sub.add_parser("convergence", help="error against run time for a scene", add_help=False)
 
     study = sub.add_parser("study", help="studies over HTTP (a running kerf serve)")
-    study.add_argument(
-        "--url", default=client.DEFAULT_URL, help=f"server (default {client.DEFAULT_URL})"
-    )
-    study.add_argument("--token", default=None, help="bearer token (default $KERF_TOKEN)")
-    study.add_argument("--json", action="store_true", help="print the JSON body")
+    _connection_options(study, None)
+    # the same options after the action too (`kerf study status 3 --url ...`)
+    common = argparse.ArgumentParser(add_help=False)
+    _connection_options(common, argparse.SUPPRESS)
     ssub = study.add_subparsers(dest="study_command", required=True, metavar="ACTION")
-    screate = ssub.add_parser("create", help="POST /studies with the body in FILE.json")
+    screate = ssub.add_parser("create", parents=[common], help="POST /studies with FILE.json")
     screate.add_argument("file")
     for name, text in (("launch", "queue the pending runs"), ("status", "runs and their state")):
-        ssub.add_parser(name, help=text).add_argument("id", type=int)
-    sana = ssub.add_parser("analysis", help="response tables, ANOVA, optimum")
+        ssub.add_parser(name, parents=[common], help=text).add_argument("id", type=int)
+    sana = ssub.add_parser("analysis", parents=[common], help="response tables, ANOVA, optimum")
     sana.add_argument("id", type=int)
     sana.add_argument("--on", choices=("sn", "raw"), default="sn")
     sana.add_argument("--pool", default="none", help="none | auto | A,B")

@@ -146,3 +146,9 @@ def test_cors_only_for_configured_origins(sqlite_url, make_settings):
             },
         )
         assert preflight.status_code == 400
+
+
+def test_no_cors_without_configured_origins(client):
+    response = client.get("/api/v1/arrays", headers={"Origin": "https://mes.example.com"})
+    assert response.status_code == 200
+    assert "access-control-allow-origin" not in response.headers

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+
 import pytest
 from api_cases import counts, simulated_body, study_body
 from sqlalchemy.orm import Session
@@ -274,3 +276,22 @@ def test_launch_with_the_broker_down_is_503_and_runs_stay_pending(sqlite_url, ma
         assert response.json()["detail"].startswith("broker:")
         again = client.get(f"/api/v1/studies/{study['id']}").json()
         assert {r["status"] for r in again["runs"]} == {"pending"}
+
+
+def test_measured_values_on_a_simulated_run(client):
+    study = client.post("/api/v1/studies", json=simulated_body()).json()
+    put = client.put(
+        f"/api/v1/studies/{study['id']}/runs/2/observations", json={"values": [0.8], "by": "QA"}
+    )
+    assert put.status_code == 200, put.text
+    run = put.json()
+    assert run["observations"] == [
+        {**run["observations"][0], "value": 0.8, "replicate": 1, "source": "measured", "by": "QA"}
+    ]
+    assert run["status"] == "pending"  # the simulation is still to be run
+    assert run["sn"] == pytest.approx(-20 * math.log10(0.8))
+    # replacing, not appending
+    again = client.put(
+        f"/api/v1/studies/{study['id']}/runs/2/observations", json={"values": [0.5]}
+    ).json()
+    assert [o["value"] for o in again["observations"]] == [0.5]

@@ -113,7 +113,7 @@ def test_kerf_serve_smoke(tmp_path: Path):
                 timeout=10,
             )
             assert put.status_code == 200, put.text
-        status = kerf("study", "--url", url, "status", str(study_id), env=env)
+        status = kerf("study", "status", str(study_id), "--url", url, env=env)
         assert status.returncode == 0, status.stderr
         assert "9/9 runs finished" in status.stdout
         analysis = kerf("study", "--url", url, "analysis", str(study_id), "--pool", "D", env=env)
