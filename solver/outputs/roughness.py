@@ -3,7 +3,8 @@
 Profile: workpiece particles that started below the cut line (y0 ≤ top − h_uc), are not
 chip and lie on the machined stretch between the tool's final edge and its start, less one
 h_uc + edge radius behind the final edge (the flank contact and elastic spring-back zone) and
-one h_uc at the entry end (the entry transient). In bins of width dx along x the profile
+one h_uc at the entry end (the entry transient); a cut too short for that (under 4 dx left)
+keeps the whole stretch from half a dx behind the final edge to the entry end. In bins of width dx along x the profile
 height is the top envelope: the top face (centre + dx/2) of the highest free-surface particle
 in the bin (of the highest particle where none is flagged), so an undisturbed lattice whose
 top cells end at the cut line lies exactly on the nominal line.
@@ -45,7 +46,7 @@ def surface_profile(
     lo = tip + uncut_chip_thickness_m + geometry.get("edge_radius_m", 0.0)
     hi = start - uncut_chip_thickness_m
     if hi - lo < 4 * dx:  # a very short cut: keep what there is
-        lo, hi = tip + 2 * dx, start - 2 * dx
+        lo, hi = tip + 0.5 * dx, start
     base = (y0 <= geometry["cut_line_y_m"] + 1e-12) & ~chip & np.isfinite(x) & np.isfinite(y)
     base &= (x >= lo) & (x < hi)
     if hi <= lo or not base.any():

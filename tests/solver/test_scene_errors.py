@@ -35,3 +35,14 @@ def test_instability_diagnosis_is_complete_and_json_safe():
     partial = solver.InstabilityError({"check": "dt_collapse"})
     assert partial.diagnosis["where"] == {"particle": None, "x_mm": None, "y_mm": None}
     assert partial.diagnosis["time_s"] is None
+
+
+def test_package_exports():
+    names = {
+        "Scene", "load_scene", "apply_parameters", "SCENE_PARAMETERS", "list_cards", "get_card",
+        "RunResult", "SolverError", "SceneError", "CardError", "InstabilityError", "simulate",
+    }  # fmt: skip
+    assert names <= set(solver.__all__)
+    for name in names:
+        assert getattr(solver, name) is not None
+    assert callable(solver.simulate)
