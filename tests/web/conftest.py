@@ -4,7 +4,8 @@ worker) as a subprocess, driven by Debian's chromium through Playwright's sync A
 Fixtures:
 
 - ``server``: base URL of a `kerf serve` started once per session on a free port with a
-  temporary ``KERF_DATA_DIR``; its log is kept under ``test-artifacts/web/``.
+  temporary ``KERF_DATA_DIR``; its log is kept under ``test-artifacts/web/``
+  (``KerfServer`` starts others, e.g. one that requires tokens).
 - ``browser``: one headless chromium (``/usr/bin/chromium`` or ``KERF_TEST_CHROMIUM``).
 - ``page``: a fresh 1280×800 page that records every console error and page error; the test
   fails at teardown if there was any it did not declare with ``page.console.allow(regex)``.
@@ -67,63 +68,100 @@ def _kerf_command() -> list[str]:
     return [str(exe)] if exe.exists() else [shutil.which("kerf") or "kerf"]
 
 
+class KerfServer:
+    """One `kerf serve` subprocess with its own data directory."""
+
+    def __init__(self, name: str, extra_env: dict[str, str] | None = None, *args: str) -> None:
+        self.port = _free_port()
+        self.base = f"http://127.0.0.1:{self.port}"
+        self.data_dir = Path(tempfile.mkdtemp(prefix=f"kerf-{name}-"))
+        (ARTIFACTS / "web").mkdir(parents=True, exist_ok=True)
+        self.log_path = ARTIFACTS / "web" / f"{name}.log"
+        env = {k: v for k, v in os.environ.items() if not k.startswith("KERF_")}
+        env.update(
+            KERF_DATA_DIR=str(self.data_dir),
+            # the editable install maps the packages as namespaces; the checkout must win
+            PYTHONPATH=os.pathsep.join(filter(None, [str(REPO_ROOT), env.get("PYTHONPATH")])),
+            NUMBA_CACHE_DIR=os.environ.get(
+                "NUMBA_CACHE_DIR", str(REPO_ROOT / ".venv" / "numba-cache")
+            ),
+        )
+        env.update(extra_env or {})
+        self.env = env
+        self.log = open(self.log_path, "w")  # noqa: SIM115 (closed in stop())
+        self.proc = subprocess.Popen(
+            [*_kerf_command(), "serve", "--host", "127.0.0.1", "--port", str(self.port), *args],
+            cwd=REPO_ROOT,
+            env=env,
+            stdout=self.log,
+            stderr=subprocess.STDOUT,
+            start_new_session=True,
+        )
+
+    def wait_healthy(self, timeout_s: float = 90) -> None:
+        deadline = time.monotonic() + timeout_s
+        last = None
+        while time.monotonic() < deadline:
+            if self.proc.poll() is not None:
+                self.log.flush()
+                tail = self.log_path.read_text()[-3000:]
+                self.stop()
+                pytest.fail(f"kerf serve exited with {self.proc.returncode}:\n{tail}")
+            try:
+                health = _get_json(f"{self.base}/health")
+                if health.get("status") == "ok":
+                    return
+                last = health
+            except (urllib.error.URLError, OSError, ValueError) as exc:
+                last = exc
+            time.sleep(0.3)
+        self.stop()
+        pytest.fail(f"kerf serve not healthy in {timeout_s} s (last: {last}); see {self.log_path}")
+
+    def kerf(self, *args: str) -> str:
+        """Run another `kerf` command against this server's data directory; its stdout."""
+        done = subprocess.run(
+            [*_kerf_command(), *args],
+            cwd=REPO_ROOT,
+            env=self.env,
+            capture_output=True,
+            text=True,
+            timeout=60,
+            check=True,
+        )
+        return done.stdout
+
+    def stop(self) -> None:
+        # the server and its supervised worker share the session it was started in
+        if self.proc.poll() is None:
+            with contextlib.suppress(ProcessLookupError):
+                os.killpg(self.proc.pid, signal.SIGTERM)
+            try:
+                self.proc.wait(timeout=20)
+            except subprocess.TimeoutExpired:
+                with contextlib.suppress(ProcessLookupError):
+                    os.killpg(self.proc.pid, signal.SIGKILL)
+                self.proc.wait(timeout=10)
+        if not self.log.closed:
+            self.log.close()
+        shutil.rmtree(self.data_dir, ignore_errors=True)
+
+
+@pytest.fixture(scope="session")
+def make_server() -> type[KerfServer]:
+    """KerfServer(name, extra_env, *serve_args) for a test that needs a server of its own."""
+    return KerfServer
+
+
 @pytest.fixture(scope="session")
 def server() -> Iterator[str]:
-    """`kerf serve` on a free loopback port; yields its base URL."""
-    port = _free_port()
-    data_dir = Path(tempfile.mkdtemp(prefix="kerf-web-"))
-    (ARTIFACTS / "web").mkdir(parents=True, exist_ok=True)
-    log_path = ARTIFACTS / "web" / "server.log"
-    env = {k: v for k, v in os.environ.items() if not k.startswith("KERF_")}
-    env.update(
-        KERF_DATA_DIR=str(data_dir),
-        # the editable install maps the packages as namespaces; the checkout must win
-        PYTHONPATH=os.pathsep.join(filter(None, [str(REPO_ROOT), env.get("PYTHONPATH")])),
-        NUMBA_CACHE_DIR=os.environ.get("NUMBA_CACHE_DIR", str(REPO_ROOT / ".venv" / "numba-cache")),
-    )
-    log = open(log_path, "w")  # noqa: SIM115 (closed at teardown)
-    proc = subprocess.Popen(
-        [*_kerf_command(), "serve", "--host", "127.0.0.1", "--port", str(port)],
-        cwd=REPO_ROOT,
-        env=env,
-        stdout=log,
-        stderr=subprocess.STDOUT,
-        start_new_session=True,
-    )
-    base = f"http://127.0.0.1:{port}"
-    deadline = time.monotonic() + 90
-    last = None
-    while time.monotonic() < deadline:
-        if proc.poll() is not None:
-            log.flush()
-            pytest.fail(
-                f"kerf serve exited with {proc.returncode}:\n{log_path.read_text()[-3000:]}"
-            )
-        try:
-            health = _get_json(f"{base}/health")
-            if health.get("status") == "ok":
-                break
-            last = health
-        except (urllib.error.URLError, OSError, ValueError) as exc:
-            last = exc
-        time.sleep(0.3)
-    else:
-        proc.kill()
-        pytest.fail(f"kerf serve did not report healthy in 90 s (last: {last}); log {log_path}")
+    """`kerf serve` (with its worker) on a free loopback port; yields its base URL."""
+    srv = KerfServer("server")
+    srv.wait_healthy()
     try:
-        yield base
+        yield srv.base
     finally:
-        # the server and its supervised worker share the session we gave it
-        with contextlib.suppress(ProcessLookupError):
-            os.killpg(proc.pid, signal.SIGTERM)
-        try:
-            proc.wait(timeout=20)
-        except subprocess.TimeoutExpired:
-            with contextlib.suppress(ProcessLookupError):
-                os.killpg(proc.pid, signal.SIGKILL)
-            proc.wait(timeout=10)
-        log.close()
-        shutil.rmtree(data_dir, ignore_errors=True)
+        srv.stop()
 
 
 @pytest.fixture(scope="session")
@@ -169,10 +207,10 @@ class ConsoleWatch:
 
 @pytest.fixture(scope="session")
 def open_page(browser, server) -> Callable:
-    """open_page() → (context, page, watch): a 1280×800 page on the server, watched."""
+    """open_page(base_url=server) → (context, page, watch): a watched 1280×800 page."""
 
-    def _open():
-        context = browser.new_context(viewport=DESKTOP, base_url=server)
+    def _open(base_url: str | None = None):
+        context = browser.new_context(viewport=DESKTOP, base_url=base_url or server)
         pg = context.new_page()
         watch = ConsoleWatch()
         pg.on("console", watch.on_console)

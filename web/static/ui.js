@@ -41,7 +41,7 @@ export function clear(el, ...children) {
 
 const nf = new Map();
 export function num(value, digits = 2) {
-  if (value === null || value === undefined || value === "") return "—";
+  if (value === null || value === undefined || value === "" || typeof value === "boolean") return "—";
   const x = Number(value);
   if (!Number.isFinite(x)) return "—";
   if (!nf.has(digits)) {

@@ -4,16 +4,18 @@ import { api } from "../api.js";
 import { badge, errorBox, h, num, sig, table, toast } from "../ui.js";
 import { confirmationRuns } from "./study-data.js";
 
-export function confirmationPanel(study, settings, reload) {
+export function confirmationPanel(study, settings, reload, analysis = null) {
   const c = study.confirmation;
   const runs = confirmationRuns(study);
   const count = h("input.narrow-input", { type: "number", min: "1", max: "50", step: "1", value: "1", id: "confirm-replicates", "aria-label": "Confirmation runs" });
   const errors = h("div.form-errors");
+  const saturated = analysis && analysis.optimum && typeof analysis.optimum.confirmation_ci_half_width !== "number";
   const button = h(
     "button.primary",
     {
       type: "button",
       id: "confirm",
+      disabled: Boolean(saturated),
       onclick: async () => {
         button.disabled = true;
         errors.replaceChildren();
@@ -32,7 +34,7 @@ export function confirmationPanel(study, settings, reload) {
         }
       },
     },
-    c ? "Queue more confirmation runs" : "Run confirmation at the optimum",
+    c ? "Add confirmation runs" : "Run confirmation at the optimum",
   );
   const verdict = c
     ? h(
@@ -42,7 +44,7 @@ export function confirmationPanel(study, settings, reload) {
         h("dt", "predicted S/N"),
         h("dd", `${num(c.predicted_sn, 2)} dB`),
         h("dt", "confirmation interval"),
-        h("dd", Array.isArray(c.interval) ? `${num(c.interval[0], 2)} … ${num(c.interval[1], 2)} dB` : "—"),
+        h("dd", Array.isArray(c.interval) ? `${num(c.interval[0], 2)} … ${num(c.interval[1], 2)} dB` : "—", c.runs_at_levels ? ` (${c.runs_at_levels} run(s) at these levels)` : ""),
         h("dt", "observed S/N"),
         h("dd", { id: "observed-sn" }, c.observed_sn === null || c.observed_sn === undefined ? "pending" : `${num(c.observed_sn, 2)} dB`),
         h("dt", "verdict"),
@@ -65,7 +67,8 @@ export function confirmationPanel(study, settings, reload) {
         )
       : null,
     study.mode === "measured" && runs.length ? h("p.hint", "Enter the confirmation cuts' observations under Measured data.") : null,
-    c ? null : h("div.row.inline", h("label.row.inline", "runs", count), button),
+    saturated ? h("p.alert.warn", "The current analysis has no error variance: pool terms above before confirming.") : null,
+    h("div.row.inline", h("label.row.inline", "runs", count), button),
     errors,
   );
 }

@@ -123,8 +123,8 @@ function optimumPanel(study, analysis, factors) {
   const onSn = (o.quantity || "sn") === "sn";
   const eta = Number(o.predicted ?? o.predicted_sn ?? o.predicted_mean);
   const u = onSn ? "dB" : study.response?.unit || "";
-  const ci = Number(o.ci_half_width);
-  const cci = Number(o.confirmation_ci_half_width);
+  const ci = typeof o.ci_half_width === "number" ? o.ci_half_width : NaN;
+  const cci = typeof o.confirmation_ci_half_width === "number" ? o.confirmation_ci_half_width : NaN;
   const back = o.predicted_response && typeof o.predicted_response === "object" ? o.predicted_response : null;
   const band = (w) => (Number.isFinite(w) ? `±${num(w, 2)} ${u}  (${num(eta - w, 2)} … ${num(eta + w, 2)})` : "— (no error variance: pool terms)");
   return h(
@@ -158,6 +158,7 @@ export function renderResults(root, initialStudy, reload) {
   let study = initialStudy;
   const settings = { on: "sn", pool: "none", picked: new Set(), alpha: 0.05 };
   let signature = obsSignature(initialStudy);
+  let lastAnalysis = null;
   let seq = 0;
   const controls = h("form.controls.card", { onsubmit: (ev) => ev.preventDefault() });
   const out = h("div.results-out", { "aria-live": "polite" });
@@ -262,6 +263,7 @@ export function renderResults(root, initialStudy, reload) {
   }
 
   function paint(analysis) {
+    lastAnalysis = analysis;
     charts.purge(out);
     const factors = factorList(study);
     const runs = studyRuns(study);
@@ -320,7 +322,7 @@ export function renderResults(root, initialStudy, reload) {
         contribPlot,
       ),
       h("section.card#optimum", h("h2", "Optimum"), optimumPanel(study, analysis, factors)),
-      confirmationPanel(study, settings, reload),
+      confirmationPanel(study, settings, reload, analysis),
     );
 
     const draws = [];
@@ -352,7 +354,7 @@ export function renderResults(root, initialStudy, reload) {
         load();
       }
       const panel = out.querySelector("#confirmation");
-      if (panel) panel.replaceWith(confirmationPanel(study, settings, reload));
+      if (panel) panel.replaceWith(confirmationPanel(study, settings, reload, lastAnalysis));
     },
     dispose() {
       seq++;

@@ -67,17 +67,22 @@ export function renderRun(root, id) {
   let objectUrl = null;
   const head = h("div.run-head");
   const body = h("div.run-body");
-  clear(root, head, body, h("p.muted", "Loading the run…"));
+  clear(root, head, body);
+  body.append(h("p.muted", "Loading the run…"));
+  let study = null;
 
   const paintHead = (run) => {
-    const levels = Object.entries(run.levels || {}).map(([k, v]) => `${k} = ${sig(v)}`).join(", ");
+    const factors = Object.fromEntries((study?.factors || []).map((f) => [f.name, f]));
+    const levels = Object.entries(run.levels || {})
+      .map(([k, v]) => `${k}${factors[k]?.parameter ? ` (${factors[k].parameter})` : ""} = ${sig(v)}${factors[k]?.unit ? ` ${factors[k].unit}` : ""}`)
+      .join(", ");
     clear(
       head,
       h(
         "div.head-row",
         h(
           "div",
-          h("p.crumbs", h("a", { href: `#/studies/${encodeURIComponent(run.study_id)}` }, `← study ${run.study_name || run.study_id}`)),
+          h("p.crumbs", h("a", { href: `#/studies/${encodeURIComponent(run.study_id)}` }, `← ${study?.name || `study ${run.study_id}`}`)),
           h("h1", `Run ${run.number ?? id}`, run.replicate ? ` · replicate ${run.replicate}` : ""),
           levels ? h("p.muted", levels) : null,
         ),
@@ -111,9 +116,19 @@ export function renderRun(root, id) {
         h(
           "section.card",
           h("h2", "Machined surface"),
-          h("p.ra#profile-ra", `Ra = ${sig(result.surface?.ra_um, 3)} µm`, Number.isFinite(Number(result.surface?.rz_um)) ? ` · Rz = ${sig(result.surface.rz_um, 3)} µm` : "", " (least-squares mean line, dashed)"),
+          h(
+            "p.ra#profile-ra",
+            typeof result.surface?.ra_um === "number"
+              ? [
+                  `Ra = ${sig(result.surface.ra_um, 3)} µm`,
+                  typeof result.surface.rz_um === "number" ? ` · Rz = ${sig(result.surface.rz_um, 3)} µm` : "",
+                  result.surface.evaluation_length_mm ? ` over ${sig(result.surface.evaluation_length_mm, 3)} mm` : "",
+                  " (least-squares mean line, dashed)",
+                ]
+              : "Ra not computed for this run",
+          ),
           profilePlot,
-          result.surface?.note ? h("p.hint", result.surface.note) : null,
+          result.surface?.note ? h("p.hint", `Solver note: ${result.surface.note}`) : null,
           h("p.small", h("a", { href: `${BASE}/runs/${enc}/surface.csv`, download: `run-${id}-surface.csv` }, "surface.csv")),
         ),
         h("section.card", h("h2", "Chip (equivalent plastic strain)"), snap),
@@ -137,7 +152,16 @@ export function renderRun(root, id) {
     );
     const jobs = [
       api(`/runs/${enc}/forces.csv`, { as: "text" }).then((t) => charts.forces(forcePlot, parseCsv(t), win, result.forces)).catch((err) => forcePlot.replaceWith(errorBox(err, "Force series"))),
-      api(`/runs/${enc}/surface.csv`, { as: "text" }).then((t) => charts.profile(profilePlot, parseCsv(t))).catch((err) => profilePlot.replaceWith(errorBox(err, "Surface profile"))),
+      api(`/runs/${enc}/surface.csv`, { as: "text" })
+        .then((t) => {
+          const prof = parseCsv(t);
+          if (!(prof.x_mm || []).length) {
+            profilePlot.replaceWith(h("p.alert.warn#profile-empty", `No profile points: ${result.surface?.note || "the run left no machined surface behind the tool"}.`));
+            return null;
+          }
+          return charts.profile(profilePlot, prof);
+        })
+        .catch((err) => profilePlot.replaceWith(errorBox(err, "Surface profile"))),
       api(`/runs/${enc}/snapshot.png`, { as: "blob" })
         .then((blob) => {
           if (!alive) return;
@@ -161,6 +185,11 @@ export function renderRun(root, id) {
       return;
     }
     if (!alive) return;
+    if (!study && run.study_id !== undefined) {
+      // the study gives the factors' parameters and units; the page works without it
+      study = await api(`/studies/${encodeURIComponent(run.study_id)}`).catch(() => null);
+      if (!alive) return;
+    }
     paintHead(run);
     if (run.status === "done") {
       if (!drawn) {

@@ -73,7 +73,21 @@ export function renderStudy(root, id, tab) {
       head,
       h(
         "div.head-row",
-        h("div", h("h1", study.name || `Study ${id}`), h("p.muted.meta", `${study.array || "—"} · ${study.mode} · ${study.response?.output || ""} · ${(study.response?.characteristic || "").replaceAll("_", " ")} · ${replicateCount(study)} replicate(s)`)),
+        h(
+          "div",
+          h("h1", study.name || `Study ${id}`),
+          h("p.muted.meta", `${study.array || "—"} · ${study.mode} · response ${study.response?.output || ""} · ${(study.response?.characteristic || "").replaceAll("_", " ")} · ${replicateCount(study)} replicate(s)`),
+          h(
+            "p.small.factors-legend",
+            factorList(study).map((f, i) => [
+              i ? " · " : "",
+              h("strong", f.name),
+              f.parameter ? ` = ${f.parameter}` : "",
+              `: ${f.levels.map((v) => sig(v)).join(", ")}${f.unit ? ` ${f.unit}` : ""}`,
+            ]),
+            (study.interactions || []).length ? ` · interactions ${study.interactions.map(([a, b]) => `${a}×${b}`).join(", ")}` : "",
+          ),
+        ),
         h(
           "div.actions",
           badge(study.status),
