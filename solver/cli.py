@@ -16,8 +16,8 @@ from pathlib import Path
 from typing import Any, TextIO
 
 from solver.errors import CardError, InstabilityError, SceneError, SolverError
+from solver.json_safe import json_safe
 from solver.outputs import write_outputs
-from solver.outputs.result import json_safe
 from solver.scene import load_scene
 from solver.scene_fields import TIERS
 

@@ -7,8 +7,7 @@ the user as a 422 `detail`. An unstable run carries `.diagnosis`, a JSON-safe di
 
 from __future__ import annotations
 
-import math
-from typing import Any
+from solver.json_safe import json_safe
 
 
 class SolverError(Exception):
@@ -36,24 +35,6 @@ class CardError(_FieldError):
     """A material card field is missing, unknown, of the wrong type or out of range."""
 
 
-def _json_safe(value: Any) -> Any:
-    if isinstance(value, dict):
-        return {str(k): _json_safe(v) for k, v in value.items()}
-    if isinstance(value, (list, tuple)):
-        return [_json_safe(v) for v in value]
-    if isinstance(value, bool) or value is None or isinstance(value, str):
-        return value
-    try:
-        number = float(value)
-    except (TypeError, ValueError):
-        return str(value)
-    if not math.isfinite(number):
-        return None
-    if isinstance(value, int) or (hasattr(value, "dtype") and value.dtype.kind in "iu"):
-        return int(value)
-    return number
-
-
 class InstabilityError(SolverError):
     """The run went unstable and was stopped; `.diagnosis` says which check, when and where.
 
@@ -73,7 +54,7 @@ class InstabilityError(SolverError):
             for k, v in diagnosis.items()
             if k not in ("check", "message", "time_s", "step", "where")
         }
-        self.diagnosis = _json_safe(
+        self.diagnosis = json_safe(
             {
                 "check": str(diagnosis.get("check", "unknown")),
                 "message": str(diagnosis.get("message", "")),

@@ -13,10 +13,11 @@ from pathlib import Path
 
 import numpy as np
 
+from solver.json_safe import json_safe
 from solver.outputs.chip import chip_mask, chip_metrics
 from solver.outputs.energy import energy_ledger
 from solver.outputs.forces import steady_forces
-from solver.outputs.result import RunResult, json_safe
+from solver.outputs.result import RunResult
 from solver.outputs.roughness import surface_metrics
 from solver.outputs.snapshots import snapshot_pngs, state_vtk
 

@@ -8,9 +8,10 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import Any
 
 import numpy as np
+
+from solver.json_safe import json_safe
 
 GROUPS = (
     "forces",
@@ -21,25 +22,6 @@ GROUPS = (
     "energy",
     "health",
 )
-
-
-def json_safe(value: Any) -> Any:
-    """Recursively turn NumPy scalars/arrays into Python values and NaN/±inf into None."""
-    if isinstance(value, dict):
-        return {str(k): json_safe(v) for k, v in value.items()}
-    if isinstance(value, (list, tuple)):
-        return [json_safe(v) for v in value]
-    if isinstance(value, np.ndarray):
-        return [json_safe(v) for v in value.tolist()]
-    if isinstance(value, np.generic):
-        value = value.item()
-    if isinstance(value, float):
-        return value if math.isfinite(value) else None
-    if value is None or isinstance(value, (bool, int, str)):
-        return value
-    if isinstance(value, bytes):
-        return None
-    return str(value)
 
 
 @dataclass
