@@ -14,6 +14,7 @@ import uuid
 from collections.abc import Iterator
 from pathlib import Path
 
+import kombu.pools
 import pytest
 from fastapi.testclient import TestClient
 from sqlalchemy import create_engine, text
@@ -81,7 +82,11 @@ def make_settings(kerf_env, tmp_path: Path):
             "token_required": "false",
             **overrides,
         }
-        return kerf_env(**values)
+        settings = kerf_env(**values)
+        # kerf_env's Celery reconfiguration closes kombu's process-wide connection pool but
+        # leaves it registered; a second test on the same broker URL would get that closed pool
+        kombu.pools.reset()
+        return settings
 
     return apply
 
