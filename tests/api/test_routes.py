@@ -295,3 +295,23 @@ def test_measured_values_on_a_simulated_run(client):
         f"/api/v1/studies/{study['id']}/runs/2/observations", json={"values": [0.5]}
     ).json()
     assert [o["value"] for o in again["observations"]] == [0.5]
+
+
+def test_analysis_of_simulated_results_with_a_measured_override(client, engine):
+    from db.models import Observation
+
+    study = client.post("/api/v1/studies", json=simulated_body()).json()
+    with Session(engine) as session:
+        for run, ra in zip(
+            study["runs"], [0.4, 0.5, 0.6, 0.45, 0.55, 0.65, 0.5, 0.6, 0.7], strict=True
+        ):
+            session.add(Observation(run_id=run["id"], replicate=1, value=ra, source="simulated"))
+        session.commit()
+    simulated = client.get(f"/api/v1/studies/{study['id']}/analysis").json()
+    assert simulated["sn_per_run"][0] == pytest.approx(-20 * math.log10(0.4))
+    client.put(f"/api/v1/studies/{study['id']}/runs/1/observations", json={"values": [0.3]})
+    mixed = client.get(f"/api/v1/studies/{study['id']}/analysis").json()
+    assert mixed["sn_per_run"][0] == pytest.approx(-20 * math.log10(0.3))
+    assert mixed["sn_per_run"][1:] == pytest.approx(simulated["sn_per_run"][1:])
+    body = client.get(f"/api/v1/studies/{study['id']}").json()
+    assert {o["source"] for o in body["runs"][0]["observations"]} == {"simulated", "measured"}
