@@ -14,6 +14,8 @@ from celery import Celery
 from db.settings import Settings, get_settings
 
 TASK_QUEUE = "kerf"
+# Maintenance has its own queue and consumer: it must not wait behind hour-long runs.
+MAINTENANCE_QUEUE = "kerf-maintenance"
 
 
 def celery_config(settings: Settings) -> dict[str, Any]:
@@ -23,8 +25,9 @@ def celery_config(settings: Settings) -> dict[str, Any]:
         # A message not acked within the visibility timeout is handed to another worker: it must
         # be longer than the longest run (the run's lease, not redelivery, handles dead workers).
         transport_options["visibility_timeout"] = settings.visibility_timeout_s
-    elif settings.broker_url.startswith("sqla+"):
-        transport_options["polling_interval"] = 0.25
+    elif settings.broker_url.startswith("sqla+sqlite"):
+        # kombu hands these to create_engine: wait for the file lock instead of failing
+        transport_options["connect_args"] = {"timeout": 30}
     return {
         "broker_url": settings.broker_url,
         "result_backend": settings.result_backend,
@@ -40,6 +43,7 @@ def celery_config(settings: Settings) -> dict[str, Any]:
         "result_serializer": "json",
         "accept_content": ["json"],
         "task_default_queue": TASK_QUEUE,
+        "task_routes": {"kerf.maintenance": {"queue": MAINTENANCE_QUEUE}},
         "task_track_started": False,
         "worker_send_task_events": False,
         "worker_hijack_root_logger": False,
@@ -68,12 +72,14 @@ def configure(settings: Settings | None = None) -> Celery:
     the SQLite broker and Redis in one process).
     """
     settings = settings or get_settings()
-    pool = celery_app._pool
-    if pool is not None:
-        pool.force_close_all()
-    celery_app._pool = None
+    from kombu import pools
+
+    pool, celery_app._pool = celery_app._pool, None
     amqp = celery_app.__dict__.get("amqp")
     if amqp is not None:
         amqp._producer_pool = None
+    pools.reset()  # kombu's process-wide producer pools are keyed by broker URL
+    if pool is not None:
+        pool.force_close_all()
     celery_app.conf.update(celery_config(settings))
     return celery_app

@@ -91,11 +91,12 @@ def fire_due_schedules(settings: Settings | None = None, now: datetime | None = 
     A schedule is due when ``next_due_at <= now`` (a new schedule's ``next_due_at`` is filled
     from its cron here first). The firing is a compare-and-set: ``UPDATE schedules SET
     last_fired_at = now, next_due_at = next WHERE id = :id AND last_fired_at IS NOT DISTINCT
-    FROM :seen`` — two beats may race, one wins; the study is created in the same transaction
-    as the winning update, so a failure leaves the schedule due again, never half-fired.
+    FROM :seen`` — two beats may race, one wins. The study is created and its runs queued in
+    the same transaction as the winning update: a failure leaves the schedule due again, never
+    half-fired.
     """
     from worker.studies import create_study
-    from worker.tasks import enqueue_study
+    from worker.tasks import queue_study_runs
 
     settings = settings or get_settings()
     maker = get_sessionmaker(settings.database_url)
@@ -137,11 +138,11 @@ def fire_due_schedules(settings: Settings | None = None, now: datetime | None = 
                 template.setdefault("name", sched.name)
                 template["name"] = f"{template['name']} {now:%Y-%m-%d %H:%M}"
                 study = create_study(session, template, settings=settings, schedule_id=schedule_id)
+                queue_study_runs(session, study)
                 study_id = study.id
         except Exception:
             log.exception("schedule %s: could not create its study", schedule_id)
             continue
-        enqueue_study(study_id)
         created.append(study_id)
     return created
 

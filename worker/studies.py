@@ -34,10 +34,40 @@ def _design_for(request: dict[str, Any]) -> Any:
     import doe
 
     factors = [
-        doe.Factor(f["name"], list(f["levels"]), f.get("column")) for f in request["factors"]
+        doe.Factor(
+            f["name"],
+            list(f["levels"]),
+            f.get("column"),
+            unit=f.get("unit"),
+            parameter=f.get("parameter"),
+        )
+        for f in request["factors"]
     ]
     interactions = [tuple(pair) for pair in request.get("interactions") or []]
     return doe.make_design(factors, interactions=interactions, array=request.get("array"))
+
+
+def _design_inputs(request: dict[str, Any]) -> dict[str, Any]:
+    """What ``doe.make_design`` was given: kept with the study so the design can be rebuilt."""
+    keys = ("name", "levels", "column", "unit", "parameter")
+    return {
+        "array": request.get("array"),
+        "interactions": [list(p) for p in request.get("interactions") or []],
+        "factors": [{k: f[k] for k in keys if k in f} for f in request["factors"]],
+    }
+
+
+def study_design(study: Study) -> Any:
+    """The study's ``doe.Design`` again (for ``doe.analyze``): ``make_design`` is deterministic,
+    so the inputs kept at creation (``study.design["inputs"]``) give the same assignment."""
+    inputs = (study.design or {}).get("inputs") or {
+        "array": study.array,
+        "interactions": study.interactions,
+        "factors": [
+            {"name": f.name, "levels": f.levels, "column": f.column} for f in study.factors
+        ],
+    }
+    return _design_for(inputs)
 
 
 def validate_request(request: dict[str, Any], settings: Settings | None = None) -> None:
@@ -109,7 +139,7 @@ def create_study(
         base_scene=base_scene,
         tier=tier,
         interactions=[list(p) for p in request.get("interactions") or []],
-        design=design.to_dict(),
+        design={**design.to_dict(), "inputs": _design_inputs(request)},
         status="draft",
         schedule_id=schedule_id,
     )

@@ -16,6 +16,7 @@ from celery import Task
 from kombu.exceptions import OperationalError as KombuOperationalError
 from sqlalchemy import select, update
 from sqlalchemy.exc import DBAPIError, OperationalError
+from sqlalchemy.orm import Session
 
 from db.models import Run, Study, utcnow
 from db.session import get_sessionmaker
@@ -81,6 +82,39 @@ def enqueue_run(run_id: int) -> bool:
     return True
 
 
+def queue_study_runs(session: Session, study: Study) -> list[int]:
+    """In the caller's transaction: mark the study's pending runs queued and send their tasks.
+
+    The messages go out before the commit; a run whose message was sent but whose commit
+    failed is still ``pending``, which a task may claim, so nothing is lost either way.
+    """
+    if study.mode != "simulated":
+        return []
+    run_ids = list(
+        session.scalars(
+            select(Run.id)
+            .where(Run.study_id == study.id, Run.status == "pending")
+            .order_by(Run.number)
+        )
+    )
+    now = utcnow()
+    if run_ids:
+        session.execute(
+            update(Run)
+            .where(Run.id.in_(run_ids), Run.status == "pending")
+            .values(status="queued", queued_at=now)
+            .execution_options(synchronize_session=False)
+        )
+        if study.status in ("draft", "done", "failed", "cancelled"):
+            study.status = "queued"
+            study.finished_at = None
+    study.launched_at = study.launched_at or now
+    session.flush()
+    for run_id in run_ids:
+        _send(run_id)
+    return run_ids
+
+
 def enqueue_study(study_id: int) -> int:
     """Queue every pending run of a simulated study (one task per run × its replicates).
 
@@ -91,30 +125,7 @@ def enqueue_study(study_id: int) -> int:
         study = session.get(Study, study_id)
         if study is None:
             raise LookupError(f"study {study_id} does not exist")
-        if study.mode != "simulated":
-            return 0
-        run_ids = list(
-            session.scalars(
-                select(Run.id)
-                .where(Run.study_id == study_id, Run.status == "pending")
-                .order_by(Run.number)
-            )
-        )
-        now = utcnow()
-        if run_ids:
-            session.execute(
-                update(Run)
-                .where(Run.id.in_(run_ids), Run.status == "pending")
-                .values(status="queued", queued_at=now)
-                .execution_options(synchronize_session=False)
-            )
-        if study.status in ("draft", "done", "failed", "cancelled") and run_ids:
-            study.status = "queued"
-            study.finished_at = None
-        study.launched_at = study.launched_at or now
-        for run_id in run_ids:
-            _send(run_id)
-    return len(run_ids)
+        return len(queue_study_runs(session, study))
 
 
 def enqueue_confirmation(

@@ -1,0 +1,143 @@
+"""The maintenance beat: lease reaper and schedules, on both deployments, with racing callers."""
+
+from __future__ import annotations
+
+import copy
+import threading
+from datetime import UTC, datetime, timedelta
+
+from sqlalchemy import select, update
+
+from db.models import Run, Schedule, Study, utcnow
+from db.session import session_scope
+from db.settings import Settings
+from tests.service.conftest import queued_messages
+from tests.service.helpers import L4_REQUEST
+from worker.maintenance import fire_due_schedules, next_due, reap_expired_leases
+from worker.studies import create_study
+
+
+def _race(n: int, fn) -> list:
+    """Call ``fn`` from ``n`` threads released at the same instant; their results."""
+    barrier = threading.Barrier(n)
+    results: list = [None] * n
+    errors: list = []
+
+    def call(i: int) -> None:
+        barrier.wait()
+        try:
+            results[i] = fn()
+        except Exception as exc:  # surfaced below
+            errors.append(exc)
+
+    threads = [threading.Thread(target=call, args=(i,)) for i in range(n)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join(60)
+    assert not errors, errors
+    return results
+
+
+def _running_run(url: str, lease_expires_at: datetime, attempts: int = 0) -> int:
+    with session_scope(url) as s:
+        study = create_study(s, copy.deepcopy(L4_REQUEST))
+        run = study.runs[0]
+        run.status, run.lease_expires_at, run.attempts = "running", lease_expires_at, attempts
+        run.worker_id = "host:1:dead"
+        return run.id
+
+
+def test_reaper_requeues_expired_leases_once(stack: Settings) -> None:
+    url = stack.database_url
+    run_id = _running_run(url, utcnow() - timedelta(seconds=5))
+    live_id = _running_run(url, utcnow() + timedelta(minutes=5))
+    results = _race(4, lambda: reap_expired_leases(stack))
+    assert sorted(r for res in results for r in res["requeued"]) == [run_id]  # exactly one won
+    with session_scope(url) as s:
+        run = s.get(Run, run_id)
+        assert (run.status, run.attempts, run.worker_id, run.lease_expires_at) == (
+            "queued",
+            1,
+            None,
+            None,
+        )
+        assert s.get(Run, live_id).status == "running"  # a live lease is left alone
+    assert queued_messages(stack) == 1
+
+
+def test_reaper_fails_a_run_that_keeps_losing_its_worker(stack: Settings) -> None:
+    url = stack.database_url
+    run_id = _running_run(url, utcnow() - timedelta(seconds=1), attempts=stack.max_attempts - 1)
+    assert reap_expired_leases(stack) == {"requeued": [], "failed": [run_id]}
+    with session_scope(url) as s:
+        run = s.get(Run, run_id)
+        assert run.status == "failed"
+        assert run.diagnosis["message"] == f"worker lost {stack.max_attempts} times"
+        assert run.attempts == stack.max_attempts
+    assert queued_messages(stack) == 0
+
+
+def test_next_due_follows_cron() -> None:
+    after = datetime(2026, 3, 1, 10, 7, 30, tzinfo=UTC)
+    assert next_due("*/15 * * * *", after) == datetime(2026, 3, 1, 10, 15, tzinfo=UTC)
+    assert next_due("0 6 * * 1", after) == datetime(2026, 3, 2, 6, 0, tzinfo=UTC)  # a Monday
+
+
+def test_due_schedule_fires_exactly_once_under_racing_beats(stack: Settings) -> None:
+    url = stack.database_url
+    template = copy.deepcopy(L4_REQUEST)
+    template["name"] = "nightly"
+    created = datetime(2026, 3, 1, 0, 0, tzinfo=UTC)
+    with session_scope(url) as s:
+        due = Schedule(name="nightly", cron="0 2 * * *", template=template, created_at=created)
+        later = Schedule(name="later", cron="0 2 * * *", template=template, created_at=created)
+        paused = Schedule(
+            name="paused", cron="* * * * *", template=template, enabled=False, created_at=created
+        )
+        s.add_all([due, later, paused])
+        s.flush()
+        due_id, later_id = due.id, later.id
+    with session_scope(url) as s:  # "later" is not due until tomorrow
+        s.execute(
+            update(Schedule)
+            .where(Schedule.id == later_id)
+            .values(next_due_at=datetime(2026, 3, 3, 2, 0, tzinfo=UTC))
+        )
+    now = datetime(2026, 3, 2, 2, 0, 10, tzinfo=UTC)
+    results = _race(4, lambda: fire_due_schedules(stack, now=now))
+    study_ids = [sid for res in results for sid in res]
+    assert len(study_ids) == 1
+    with session_scope(url) as s:
+        studies = s.scalars(select(Study)).all()
+        assert [st.id for st in studies] == study_ids
+        study = studies[0]
+        assert study.schedule_id == due_id and study.name == "nightly 2026-03-02 02:00"
+        assert study.status == "queued" and study.launched_at is not None
+        assert {r.status for r in study.runs} == {"queued"}
+        sched = s.get(Schedule, due_id)
+        assert sched.last_fired_at == now
+        assert sched.next_due_at == datetime(2026, 3, 3, 2, 0, tzinfo=UTC)
+    assert queued_messages(stack) == 4  # the four L4 runs, sent once
+    # the next beat, a minute later, creates nothing more
+    assert fire_due_schedules(stack, now=now + timedelta(minutes=1)) == []
+
+
+def test_schedule_with_a_bad_template_stays_due_and_writes_nothing(stack: Settings) -> None:
+    url = stack.database_url
+    template = copy.deepcopy(L4_REQUEST)
+    template["factors"][0]["levels"] = [0.0, 95.0]  # rake angle out of range
+    with session_scope(url) as s:
+        s.add(
+            Schedule(
+                name="bad",
+                cron="* * * * *",
+                template=template,
+                created_at=datetime(2026, 3, 1, tzinfo=UTC),
+            )
+        )
+    assert fire_due_schedules(stack, now=datetime(2026, 3, 1, 0, 5, tzinfo=UTC)) == []
+    with session_scope(url) as s:
+        assert s.scalars(select(Study)).all() == []
+        assert s.scalars(select(Schedule.last_fired_at)).one() is None
+    assert queued_messages(stack) == 0
