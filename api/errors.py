@@ -63,6 +63,8 @@ def _message(error: dict[str, Any]) -> str:
         msg = "unknown field"
     elif kind == "missing":
         msg = "field required"
+    elif kind == "value_error":
+        msg = msg.removeprefix("Value error, ")
     return f"{path}: {msg}" if path else msg
 
 

@@ -6,8 +6,7 @@ silently ignored. Responses are plain dicts built by the services: their shape i
 
 from __future__ import annotations
 
-import math
-from typing import Any, Literal
+from typing import Annotated, Any, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, field_validator
 
@@ -18,7 +17,8 @@ Characteristic = Literal[
     "nominal_is_best_adjusted",
     "nominal_is_best_variance",
 ]
-Level = float | int | str
+FiniteFloat = Annotated[float, Field(allow_inf_nan=False)]
+Level = int | FiniteFloat | str
 
 
 class Body(BaseModel):
@@ -38,10 +38,7 @@ class FactorIn(Body):
 
     @field_validator("levels")
     @classmethod
-    def _finite_distinct(cls, levels: list[Level]) -> list[Level]:
-        for value in levels:
-            if isinstance(value, float) and not math.isfinite(value):
-                raise ValueError("levels must be finite numbers or names")
+    def _distinct(cls, levels: list[Level]) -> list[Level]:
         if len({repr(v) for v in levels}) != len(levels):
             raise ValueError("levels must be distinct")
         return levels
@@ -83,16 +80,8 @@ class PreviewIn(StudyIn):
 
 
 class ObservationsIn(Body):
-    values: list[float] = Field(min_length=1, max_length=1000)
+    values: list[FiniteFloat] = Field(min_length=1, max_length=1000)
     by: str | None = Field(default=None, max_length=200, description="who measured")
-
-    @field_validator("values")
-    @classmethod
-    def _finite(cls, values: list[float]) -> list[float]:
-        for i, value in enumerate(values):
-            if not math.isfinite(value):
-                raise ValueError(f"values[{i}] must be a finite number")
-        return values
 
 
 class ScheduleIn(Body):
