@@ -277,7 +277,14 @@ def derive_status(study: Study, run_statuses: Sequence[str], observed_runs: int 
 
 def refresh_study_status(session: Session, study_id: int) -> str:
     """Recompute and store the study's status (and ``finished_at``) from its runs."""
-    study = session.get(Study, study_id)
+    # Lock the study row first: two workers finishing the last runs at once must not write
+    # a status computed from a snapshot taken before the other's commit.
+    study = session.execute(
+        select(Study)
+        .where(Study.id == study_id)
+        .with_for_update()
+        .execution_options(populate_existing=True)
+    ).scalar_one()
     statuses = list(session.scalars(select(Run.status).where(Run.study_id == study_id)))
     observed = session.scalar(
         select(func.count(func.distinct(Observation.run_id)))

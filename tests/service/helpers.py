@@ -60,6 +60,7 @@ class WorkerProcess:
         self.name = name
         self.log_path = log_dir / f"{name}.log"
         log_dir.mkdir(parents=True, exist_ok=True)
+        settings.ensure_data_dir()
         with open(self.log_path, "ab") as out:
             self.process = subprocess.Popen(
                 worker_command(role, hostname=f"{name}@%h"),

@@ -1,0 +1,161 @@
+"""Runs as tasks: idempotent store, two runs in one solo worker, a worker SIGKILLed mid-run.
+
+Real solver runs on a tiny draft scene, real ``celery worker --pool solo`` subprocesses, real
+PostgreSQL + Redis (and the embedded SQLite stack). Timing is shortened with settings only.
+"""
+
+from __future__ import annotations
+
+import copy
+import time
+from pathlib import Path
+
+import pytest
+from sqlalchemy import select, update
+
+from db.arrays import unpack_arrays
+from db.models import Observation, Run, RunResult, utcnow
+from db.session import session_scope
+from tests.service.helpers import L4_REQUEST, WorkerProcess, counts, require_solver, wait_for
+from worker.runs import dot_path, execute_run
+from worker.studies import create_study
+from worker.tasks import enqueue_run, run_simulation
+
+pytestmark = [pytest.mark.slow]
+
+RUN_TIMEOUT_S = 240  # the first run in a fresh process may compile the kernels
+
+
+def _study(url: str, request: dict | None = None) -> tuple[int, list[int]]:
+    with session_scope(url) as s:
+        study = create_study(s, copy.deepcopy(request or L4_REQUEST))
+        return study.id, [r.id for r in study.runs]
+
+
+def _run(url: str, run_id: int) -> Run:
+    with session_scope(url) as s:
+        return s.get(Run, run_id)
+
+
+def test_same_task_twice_stores_one_result(stack) -> None:
+    """A duplicate delivery (after the run finished, or after its first worker was lost
+    between storing and finishing) leaves one result row and one observation."""
+    require_solver()
+    url = stack.database_url
+    _, run_ids = _study(url)
+    run_id = run_ids[0]
+    assert execute_run(run_id, settings=stack) == "done"
+    assert counts(url, run_id) == (1, 1)
+    with session_scope(url) as s:
+        first = s.scalars(select(RunResult).where(RunResult.run_id == run_id)).one()
+        obs = s.scalars(select(Observation).where(Observation.run_id == run_id)).one()
+        assert obs.value == pytest.approx(dot_path(first.result, "forces.fc_n_per_mm"), rel=1e-12)
+        assert obs.value == pytest.approx(first.fc_n_per_mm, rel=1e-12)
+        assert "scene" not in first.result and first.scene["tool"]["rake_deg"] == 0.0
+        series = unpack_arrays(first.series_npz)
+        assert set(series) >= {"time_s", "fc_n_per_mm", "ft_n_per_mm"}
+        assert series["time_s"].dtype.name == "float64" and series["time_s"].size > 1
+        first_value = obs.value
+
+    # delivered again after it finished: the claim refuses, nothing is written
+    assert execute_run(run_id, settings=stack) == "skipped"
+    assert counts(url, run_id) == (1, 1)
+
+    # delivered again as if its first worker died after storing, before marking it done
+    with session_scope(url) as s:
+        s.execute(
+            update(Run)
+            .where(Run.id == run_id)
+            .values(status="running", lease_expires_at=utcnow(), worker_id="host:1:lost")
+        )
+    assert execute_run(run_id, settings=stack) == "done"
+    assert counts(url, run_id) == (1, 1)
+    with session_scope(url) as s:
+        value = s.scalars(select(Observation.value).where(Observation.run_id == run_id)).one()
+    assert value == pytest.approx(first_value, rel=1e-9)  # the same deterministic result
+
+
+def test_two_runs_in_a_row_in_one_solo_worker(embedded, tmp_path: Path) -> None:
+    """One ``--pool solo`` process runs the solver twice (Numba threads, no fork between),
+    and the duplicate message of the first run is dropped by the claim."""
+    require_solver()
+    settings = embedded(progress_min_interval_s=0.2)
+    url = settings.database_url
+    _, run_ids = _study(url)
+    first, second = run_ids[:2]
+    assert enqueue_run(first)
+    run_simulation.apply_async(args=(first, None))  # the same run delivered twice
+    assert enqueue_run(second)
+    worker = WorkerProcess(settings, "solo-1", tmp_path / "logs")
+    try:
+        wait_for(
+            lambda: _run(url, first).status == "done" and _run(url, second).status == "done",
+            RUN_TIMEOUT_S,
+            what="two runs done in one worker",
+            logs=worker.log_tail,
+        )
+        assert worker.alive()
+        # the duplicate message has been taken too (and refused by the claim)
+        wait_for(lambda: "skipped" in worker.log_tail(20000), 30, what="the duplicate dropped")
+    finally:
+        worker.stop()
+    assert counts(url, first) == (1, 1) and counts(url, second) == (1, 1)
+    with session_scope(url) as s:
+        holders = s.scalars(
+            select(RunResult.worker_id).where(RunResult.run_id.in_([first, second]))
+        ).all()
+    pids = {h.split(":")[1] for h in holders}
+    assert pids == {str(worker.pid)}, holders
+
+
+def test_worker_sigkilled_mid_run_is_requeued_and_completed_once(scaleout, tmp_path) -> None:
+    """PostgreSQL + Redis: SIGKILL the worker while the run is running with progress > 0;
+    the lease expires, the reaper re-queues, a second worker completes it, stored once."""
+    require_solver()
+    settings = scaleout(
+        lease_seconds=3,
+        heartbeat_seconds=0.5,
+        maintenance_seconds=1,
+        progress_min_interval_s=0.1,
+    )
+    url = settings.database_url
+    request = copy.deepcopy(L4_REQUEST)
+    request["scene"] = {**request["scene"], "cut": {"length_mm": 0.3}}  # long enough to kill
+    _, run_ids = _study(url, request)
+    run_id = run_ids[0]
+    logs = tmp_path / "logs"
+    maintenance = WorkerProcess(settings, "maintenance", logs, role="maintenance")
+    victim = WorkerProcess(settings, "victim", logs)
+    rescuer = None
+    try:
+        assert enqueue_run(run_id)
+        wait_for(
+            lambda: (r := _run(url, run_id)).status == "running" and r.progress > 0,
+            RUN_TIMEOUT_S,
+            interval_s=0.05,
+            what="the run running with progress",
+            logs=victim.log_tail,
+        )
+        victim.kill()
+        killed_at = time.monotonic()
+        run = _run(url, run_id)
+        assert run.status == "running" and run.progress < 1.0
+        assert counts(url, run_id) == (0, 0)
+        rescuer = WorkerProcess(settings, "rescuer", logs)
+        done = wait_for(
+            lambda: (r := _run(url, run_id)).status in ("done", "failed") and r,
+            RUN_TIMEOUT_S,
+            what="the run completed by the second worker",
+            logs=lambda: rescuer.log_tail() + maintenance.log_tail(),
+        )
+        assert done.status == "done", done.diagnosis
+        assert time.monotonic() - killed_at >= 1.0  # it waited for the lease, not a redelivery
+        assert done.attempts == 1  # one lost worker
+    finally:
+        for process in (victim, rescuer, maintenance):
+            if process is not None:
+                process.stop()
+    assert counts(url, run_id) == (1, 1)
+    with session_scope(url) as s:
+        holder = s.scalars(select(RunResult.worker_id).where(RunResult.run_id == run_id)).one()
+    assert holder.split(":")[1] == str(rescuer.pid)
