@@ -18,7 +18,7 @@ import solver
 from api.errors import ApiError, not_found
 from api.schemas import StudyIn
 from api.services import designs
-from api.services.serialize import study_body, study_summary
+from api.services.serialize import run_body, study_body, study_summary
 from db.models import Run, Study
 from db.settings import Settings
 from worker import studies as service
@@ -119,7 +119,15 @@ def list_studies(
         .limit(limit)
         .offset(offset)
     )
-    return {"items": [study_summary(s) for s in rows], "total": total}
+    # each item also carries its runs (architecture.md: GET /studies "with runs")
+    items = [
+        {
+            **study_summary(s),
+            "runs": [run_body(r, s.response_characteristic) for r in s.runs if r.kind == "normal"],
+        }
+        for s in rows
+    ]
+    return {"items": items, "total": total}
 
 
 def put_observations(

@@ -91,6 +91,7 @@ def test_study_list_filter_and_pagination(client):
     for key in ("id", "name", "array", "mode", "status", "progress", "created_at"):
         assert key in item
     assert item["runs_total"] == 9 and item["runs_done"] == 0
+    assert [r["number"] for r in item["runs"]] == list(range(1, 10))
     found = client.get("/api/v1/studies", params={"q": "BATCH", "limit": 10}).json()
     assert found["total"] == 5
     assert sorted(s["id"] for s in found["items"]) == sorted(ids)
