@@ -23,7 +23,7 @@ from .errors import (
     InteractionError,
     LevelMismatchError,
 )
-from .interactions import interaction_columns
+from .interactions import interaction_columns, span_columns
 
 MAX_NODES = 20000
 
@@ -70,8 +70,17 @@ def _candidates(array: OrthogonalArray, n_levels: int, column: int | None, name:
     return exact + dummy
 
 
-def assign(array: OrthogonalArray, factors: list, interactions: list[tuple[str, str]]):
+def assign(
+    array: OrthogonalArray,
+    factors: list,
+    interactions: list[tuple[str, str]],
+    prune: bool = True,
+    max_nodes: int = MAX_NODES,
+):
     """Placements {factor: Placement} and interaction columns {"A×B": [cols]} for ``array``.
+
+    ``prune`` uses the symmetry of the generated arrays (see the comment in the search); the
+    tests check that it finds a placement exactly when the exhaustive search does.
 
     Raises ``DesignFitError`` (or a subclass naming the factor/column) when the factors cannot
     be placed.
@@ -119,16 +128,27 @@ def assign(array: OrthogonalArray, factors: list, interactions: list[tuple[str, 
     placed: dict[str, Placement] = {}
     inter: dict[str, list[int]] = {}
 
+    symmetric = array.has_interaction_table and prune
+
     def dfs(k: int, used: set[int]) -> bool:
         nodes[0] += 1
-        if nodes[0] > MAX_NODES:
+        if nodes[0] > max_nodes:
             return False
         if k == len(order):
             return True
         f = order[k]
+        span_placed = span_columns(array, [c for q in placed.values() for c in q.columns]) if (
+            symmetric and placed) else frozenset()  # fmt: skip
+        tried_outside = False
         for p in cands[f.name]:
             if used.intersection(p.columns):
                 continue
+            if symmetric and not span_placed.intersection(span_columns(array, list(p.columns))):
+                # Placements independent of everything placed so far are equivalent under the
+                # collineations that fix that span pointwise: trying one of them is enough.
+                if tried_outside:
+                    continue
+                tried_outside = True
             taken = used | set(p.columns)
             new: dict[str, list[int]] = {}
             ok = True

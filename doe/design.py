@@ -235,8 +235,13 @@ def make_design(
     pairs = _clean_interactions(factors, interactions)
     dof = _dof(factors, pairs)
     if array is not None:
-        if isinstance(array, str) and array.strip().lower() in ("full", "full factorial"):
+        if isinstance(array, str) and array.strip().lower().startswith("full"):
             oa = full_factorial([len(f.levels) for f in factors])
+            spelled = array.strip().lower().removeprefix("full factorial").removeprefix("full")
+            if spelled.strip() and spelled.strip() != oa.name.removeprefix("full factorial "):
+                raise DesignFitError(
+                    "array", f"{array!r} does not match the factors' levels ({oa.name})"
+                )
             why = "full factorial requested"
         else:
             oa = get_array(array)

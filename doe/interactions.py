@@ -12,7 +12,6 @@ span(B) - (L_A - 1)(L_B - 1) degrees of freedom, as it must.
 
 from __future__ import annotations
 
-import itertools
 from functools import cache
 
 from . import galois
@@ -26,21 +25,29 @@ def _point_index(name: str) -> dict[tuple[int, ...], int]:
     return {galois.normalise(array.q, v): j + 1 for j, v in enumerate(array.vectors)}
 
 
-def span_columns(array: OrthogonalArray, columns: list[int]) -> set[int]:
+def span_columns(array: OrthogonalArray, columns: list[int]) -> frozenset[int]:
     """Every column whose effect lies in the span of the given columns (them included)."""
-    q, vecs = array.q, array.vectors
+    return _span(array.name, tuple(sorted(set(columns))))
+
+
+@cache
+def _span(name: str, columns: tuple[int, ...]) -> frozenset[int]:
+    array = get_array(name)
+    q = array.q
     add, mul = galois.tables(q)
-    basis = [vecs[c - 1] for c in columns]
-    out = set()
-    for coeffs in itertools.product(range(q), repeat=len(basis)):
-        if not any(coeffs):
+    zero = (0,) * len(array.vectors[0])
+    space = {zero}  # every vector of the subspace, grown one generator at a time
+    for c in columns:
+        v = array.vectors[c - 1]
+        if v in space:
             continue
-        acc = [0] * len(basis[0])
-        for c, b in zip(coeffs, basis, strict=True):
-            acc = [int(add[x, mul[c, y]]) for x, y in zip(acc, b, strict=True)]
-        if any(acc):
-            out.add(_point_index(array.name)[galois.normalise(q, tuple(acc))])
-    return out
+        space |= {
+            tuple(int(add[x, mul[lam, y]]) for x, y in zip(u, v, strict=True))
+            for u in space
+            for lam in range(1, q)
+        }
+    index = _point_index(name)
+    return frozenset(index[galois.normalise(q, u)] for u in space if u != zero)
 
 
 def interaction_columns(array: OrthogonalArray, cols_a: list[int], cols_b: list[int]) -> list[int]:
@@ -52,13 +59,19 @@ def interaction_columns(array: OrthogonalArray, cols_a: list[int], cols_b: list[
             "many columns); use a generated array (L4, L8, L16, L32, L9, L27, L81, L16(4^5), "
             "L64(4^21), L25)",
         )
+    return list(_interaction(array.name, tuple(sorted(cols_a)), tuple(sorted(cols_b))))
+
+
+@cache
+def _interaction(name: str, cols_a: tuple[int, ...], cols_b: tuple[int, ...]) -> tuple[int, ...]:
+    array = get_array(name)
     span_a, span_b = span_columns(array, cols_a), span_columns(array, cols_b)
     if span_a & span_b:
         raise InteractionError(
             "interactions",
             f"columns {sorted(cols_a)} and {sorted(cols_b)} share effects {sorted(span_a & span_b)}",
         )
-    return sorted(span_columns(array, list(cols_a) + list(cols_b)) - span_a - span_b)
+    return tuple(sorted(span_columns(array, cols_a + cols_b) - span_a - span_b))
 
 
 def interaction_table(array: str | OrthogonalArray) -> dict[tuple[int, int], list[int]]:

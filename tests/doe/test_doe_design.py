@@ -88,3 +88,40 @@ def test_factor_from_dict_and_explicit_columns():
 def test_full_factorial_choice_for_small_mixed_problems():
     d = doe.make_design([F("A", [1, 2]), F("B", [1, 2, 3])])
     assert d.array == "full factorial 2x3" and d.runs == 6
+    # the stored name rebuilds the same design (the API stores design.array)
+    again = doe.make_design([F("A", [1, 2]), F("B", [1, 2, 3])], array=d.array)
+    assert again.run_table() == d.run_table()
+    with pytest.raises(doe.DesignFitError, match="does not match"):
+        doe.make_design([F("A", [1, 2]), F("B", [1, 2, 3])], array="full factorial 3x3")
+
+
+@pytest.mark.parametrize(
+    ("name", "levels", "pairs", "possible"),
+    [
+        ("L8", [2, 2, 2, 2], [("A", "B"), ("A", "C"), ("B", "C")], True),
+        ("L8", [2, 2, 2, 2], [("A", "B"), ("A", "C"), ("A", "D")], True),
+        ("L8", [2, 2, 2, 2], [("A", "B"), ("C", "D")], False),  # 1^2 = 3 and 4^7 = 3 collide
+        ("L16", [4, 2, 2], [("A", "B"), ("B", "C")], True),
+        ("L16", [4, 4, 2], [("A", "C")], False),  # every line of PG(3,2) meets every plane
+        ("L16", [2, 2, 2, 2, 2], [("A", "B"), ("C", "D"), ("A", "E"), ("B", "C")], True),
+        ("L27", [3, 3, 3, 3], [("A", "B"), ("C", "D")], False),  # two lines of PG(2,3) meet
+        ("L27", [3, 3, 3], [("A", "B"), ("A", "C"), ("B", "C")], True),
+    ],
+)
+def test_symmetry_pruned_search_agrees_with_exhaustive_search(name, levels, pairs, possible):
+    from doe.assign import assign
+
+    factors = [F("ABCDE"[k], list(range(v))) for k, v in enumerate(levels)]
+    oa = doe.get_array(name)
+    results = []
+    for prune in (True, False):
+        try:
+            places, inter = assign(oa, factors, pairs, prune=prune, max_nodes=10**6)
+            used = [c for p in places.values() for c in p.columns] + [
+                c for v in inter.values() for c in v
+            ]
+            assert len(used) == len(set(used))
+            results.append(True)
+        except doe.DesignFitError:
+            results.append(False)
+    assert results == [possible, possible]
