@@ -28,6 +28,13 @@ from .sn import (
 )
 
 NEAR_TIE_FRACTION = 0.05  # best two levels closer than 5 % of the factor's Delta: say so
+# Two-step optimisation (Phadke 1989, Sect. 5.4): an adjustment factor moves the mean but hardly
+# the S/N. Rule used here: largest Delta on the mean among the factors whose S/N Delta is at most
+# this fraction of the largest S/N Delta.
+ADJUSTMENT_SN_FRACTION = 0.25
+ADJUSTMENT_RULE = (
+    "largest mean Delta among factors whose S/N Delta <= 25 % of the largest S/N Delta"
+)
 
 
 def json_safe(value: Any) -> Any:
@@ -65,6 +72,7 @@ class Analysis:
     anova: AnovaResult
     optimum: Optimum | None
     notes: list[str] = field(default_factory=list)
+    adjustment_factor: dict | None = None
 
     def to_dict(self) -> dict:
         return json_safe(
@@ -81,6 +89,7 @@ class Analysis:
                 "anova": self.anova.to_dict(),
                 "pooling_rule": self.anova.pooling_rule,
                 "optimum": None if self.optimum is None else self.optimum.to_dict(),
+                "adjustment_factor": self.adjustment_factor,
                 "notes": list(self.notes),
             }
         )
@@ -184,10 +193,24 @@ def analyze(
         notes.append("no error estimate: the prediction uses every term and has no interval")
     optimum = _optimum(design, characteristic, on, y, obs_codes, nlevels, kept, pairs, dof, table,
                        alpha, confirmation_runs, tables, runs, stats_)  # fmt: skip
+    adjust = _adjustment_factor(tables) if characteristic in NOMINAL else None
     return Analysis(design, characteristic, on, float(alpha), [v.tolist() for v in runs], sn,
                     [s["mean"] for s in stats_], [s["s"] for s in stats_],
                     [s["ln_s"] for s in stats_], tables, table, optimum,
-                    notes + table.notes)  # fmt: skip
+                    notes + table.notes, adjust)  # fmt: skip
+
+
+def _adjustment_factor(tables: dict[str, ResponseTable]) -> dict | None:
+    if "sn" not in tables:
+        return None
+    sn, mean = tables["sn"].factors, tables["mean"].factors
+    top = max(fr.delta for fr in sn.values())
+    weak = [f for f, fr in sn.items() if fr.delta <= ADJUSTMENT_SN_FRACTION * top]
+    if not weak:
+        return None
+    best = max(weak, key=lambda f: (mean[f].delta, -list(sn).index(f)))
+    return {"factor": best, "mean_delta": mean[best].delta, "sn_delta": sn[best].delta,
+            "rule": ADJUSTMENT_RULE}  # fmt: skip
 
 
 def _terms(design: Design, y, codes, nlevels):

@@ -192,7 +192,7 @@ def _clean_interactions(factors: list[Factor], interactions) -> list[tuple[str, 
     out: list[tuple[str, str]] = []
     for item in interactions or []:
         if isinstance(item, str):
-            item = item.split("×") if "×" in item else item.split("x")
+            item = item.split("×")  # "A×B"; plain "x" is not split: it may be part of a name
         pair = tuple(item)
         if len(pair) != 2:
             raise InteractionError("interactions", f"an interaction names two factors: {item!r}")

@@ -122,7 +122,9 @@ def predict(
         scored = []
         for combo in space:
             level = dict(best, **dict(zip(joint, combo, strict=True)))
-            scored.append((eta(level), combo))
+            value = eta(level)
+            if np.isfinite(value):  # a cell no run visited has no mean: not a candidate
+                scored.append((value, combo))
         top = pick(scored, key=lambda s: s[0])[1]
         best.update(dict(zip(joint, top, strict=True)))
     if fixed_levels:

@@ -118,7 +118,16 @@ def back_transform(eta: float, characteristic: str, replicates: int | None = Non
     - nominal_is_best: ybar/s = 10^(eta/20); reported as the coefficient of variation s/ybar.
     - nominal_is_best_adjusted: ybar^2/s^2 = 10^(eta/10) + 1/n, n the replicates per run.
     - nominal_is_best_variance: s = 10^(-eta/20).
+
+    A value that would overflow a float is returned as None.
     """
+    try:
+        return _back_transform(eta, characteristic, replicates)
+    except OverflowError:
+        return {"value": None, "quantity": None, "convention": "overflow: |eta| too large"}
+
+
+def _back_transform(eta: float, characteristic: str, replicates: int | None) -> dict:
     if characteristic in ("smaller_is_better", "larger_is_better"):
         msd = 10.0 ** (-eta / 10.0)
         if characteristic == "smaller_is_better":

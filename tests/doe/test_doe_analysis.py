@@ -145,12 +145,16 @@ def test_nominal_is_best_two_step_on_raw_data():
     rng = np.random.default_rng(9)
     mean = 50 + 5 * codes["C"]  # C adjusts the mean
     spread = np.array([4.0, 1.0, 2.0])[codes["A"]]  # A controls the variability
-    obs = [list(m + s * rng.standard_normal(4)) for m, s in zip(mean, spread, strict=True)]
+    obs = [list(m + s * rng.standard_normal(10)) for m, s in zip(mean, spread, strict=True)]
     a = doe.analyze(design, obs, characteristic="nominal_is_best", on="raw")
     assert set(a.response_tables) == {"sn", "mean", "s"}
     assert a.optimum.quantity == "mean"
     sn_best = {f: a.response_tables["sn"].best_level(f) + 1 for f in "ABC"}
     assert a.optimum.level_numbers == sn_best
+    # two-step optimisation: A sets the spread (S/N), C adjusts the mean
+    assert a.response_tables["sn"].factors["A"].rank == 1
+    assert a.adjustment_factor["factor"] == "C" and "25 %" in a.adjustment_factor["rule"]
+    assert a.to_dict()["adjustment_factor"]["factor"] == "C"
     b = doe.analyze(design, obs, characteristic="nominal_is_best")
     assert b.optimum.predicted_response["quantity"] == "cv"
     assert all(s is not None for s in b.s_per_run) and len(b.ln_s_per_run) == 9

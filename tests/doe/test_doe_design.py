@@ -35,6 +35,13 @@ def test_interactions_by_name_assigned_without_clash():
     assert d.to_dict()["interaction_columns"] == {k: list(v) for k, v in inter.items()}
 
 
+def test_interaction_spelled_as_a_string():
+    d = doe.make_design([F("flux", [1, 2]), F("B", [1, 2])], interactions=["flux×B"], array="L4")
+    assert d.interaction_columns == {"flux×B": [3]}
+    with pytest.raises(doe.InteractionError, match="names two factors"):
+        doe.make_design([F("flux", [1, 2]), F("B", [1, 2])], interactions=["fluxB"], array="L4")
+
+
 def test_L27_interaction_by_name():
     d = doe.make_design([F(n, [1, 2, 3]) for n in "ABC"], [("A", "B")], array="L27")
     assert d.interaction_columns == {"A×B": [3, 4]} and d.dof_needed == 10

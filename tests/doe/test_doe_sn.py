@@ -45,3 +45,7 @@ def test_back_transform_inverts_the_ratio(characteristic):
     }[characteristic]
     assert back["value"] == pytest.approx(expected)
     assert back["convention"]
+
+
+def test_back_transform_overflow_is_none():
+    assert doe.back_transform(-1e5, "smaller_is_better")["value"] is None
