@@ -122,6 +122,8 @@ def test_kerf_serve_smoke(tmp_path: Path):
         assert "±2.9491" in analysis.stdout and "±4.4586" in analysis.stdout
         refused = kerf("study", "--url", url, "launch", str(study_id), env=env)
         assert refused.returncode == 1 and "HTTP 409" in refused.stderr
+        log.flush()
+        assert " exited with " not in (tmp_path / "serve.log").read_text(), "a worker died"
     finally:
         workers = workers | descendants(server.pid) if "workers" in locals() else set()
         server.send_signal(signal.SIGTERM)
