@@ -109,3 +109,39 @@ def test_schedules_create_pause_resume(page):
     expect(row.locator("button.toggle")).to_have_text("Resume")
     row.locator("button.toggle").click()
     expect(row.locator(".badge")).to_have_text("active")
+
+
+def test_interaction_is_assigned_and_plotted(page):
+    page.goto("/#/new")
+    page.fill("#study-name", "interaction check")
+    page.check("input[name=mode][value=measured]")
+    for _ in range(3):
+        page.click("#add-factor")
+    rows = page.locator(".factor-row")
+    for i in range(3):
+        rows.nth(i).locator("input.flevels").fill("1, 2")
+    page.select_option("#ix-a", "A")
+    page.select_option("#ix-b", "B")
+    page.click("text=Add interaction")
+    expect(page.locator(".chips .chip")).to_have_text(re.compile("A×B"))
+    expect(page.locator("#preview-array")).to_have_text("L8", timeout=10000)
+    expect(page.locator(".preview")).to_contain_text("A×B → 3")
+    page.click("#create")
+    page.wait_for_url(re.compile(r"#/studies/\d+"))
+    expect(page.locator("table.grid tbody tr")).to_have_count(8)
+    page.evaluate(
+        """(text) => {
+          const cell = document.querySelector('input.cell[data-row="0"][data-rep="0"]');
+          const dt = new DataTransfer();
+          dt.setData('text/plain', text);
+          cell.dispatchEvent(new ClipboardEvent('paste', {clipboardData: dt, bubbles: true, cancelable: true}));
+        }""",
+        "1.2\n1.5\n0.9\n1.1\n1.4\n2.0\n1.0\n1.3\n",
+    )
+    page.click("#save-observations")
+    expect(page.locator(".row-status .ok-text")).to_have_count(8, timeout=15000)
+    page.click("a.tab >> text=Results")
+    expect(page.locator('table.anova tr[data-source="A×B"]')).to_have_count(1, timeout=15000)
+    expect(page.locator(".ix-plot .main-svg").first).to_be_visible()
+    expect(page.locator(".ix-plot .scatterlayer .trace")).to_have_count(2)
+    expect(page.locator("figure.ix figcaption")).to_contain_text("A×B")

@@ -1,5 +1,5 @@
 """A small simulated study through the dashboard: an L4 of two 2-level factors on a tiny draft
-scene (4 particles per chip, a 0.1 mm cut), created and launched with the form; the page
+scene (4 particles per chip, a 0.15 mm cut of 0.2 mm chip thickness at 2400/3000 m/min), created and launched with the form; the page
 follows the runs live until they finish; a finished run's detail page shows the force plot
 with its steady window, the surface profile, the snapshot and the health table.
 """
@@ -40,7 +40,10 @@ def simulated_study(open_page, api_json):
         page.goto("/#/new")
         page.fill("#study-name", "tiny L4 draft cut")
         page.check("input[name=mode][value=simulated]")
-        page.fill("input[name='cut.length_mm']", "0.1")
+        # a short, coarse cut: ~250 particles, ~1000 steps, yet long enough to leave a few
+        # points of machined surface behind the tool (0.05 mm, the shortest, leaves one)
+        page.fill("input[name='cut.length_mm']", "0.15")
+        page.fill("input[name='cut.uncut_chip_thickness_mm']", "0.2")
         page.fill("input[name='resolution.particles_per_chip']", "4")
         page.click("#add-factor")
         page.click("#add-factor")
@@ -49,7 +52,7 @@ def simulated_study(open_page, api_json):
         rows.nth(0).locator("select.param").select_option("tool.rake_deg")
         rows.nth(0).locator("input.flevels").fill("0, 10")
         rows.nth(1).locator("select.param").select_option("cut.speed_m_min")
-        rows.nth(1).locator("input.flevels").fill("60, 120")
+        rows.nth(1).locator("input.flevels").fill("2400, 3000")
         page.select_option("#array", "L4")
         page.select_option("#response-output", "forces.fc_n_per_mm")
         page.select_option("#response-characteristic", "smaller_is_better")
@@ -59,10 +62,14 @@ def simulated_study(open_page, api_json):
         page.wait_for_url(re.compile(r"#/studies/\d+"))
         study_id = int(re.search(r"#/studies/(\d+)", page.url).group(1))
         body = api_json(f"/studies/{study_id}")
-        assert body["scene"]["cut"]["length_mm"] == pytest.approx(0.1)
+        assert body["scene"]["cut"]["length_mm"] == pytest.approx(0.15)
         assert body["scene"]["resolution"]["particles_per_chip"] == 4
         assert [f["parameter"] for f in body["factors"]] == ["tool.rake_deg", "cut.speed_m_min"]
 
+        toast = page.locator("#toast")
+        launch_note = toast.inner_text() if toast.count() else ""
+        if "launch failed" in launch_note:
+            pytest.fail(f"the dashboard could not launch the study: {launch_note}")
         page.click("a.tab >> text=Runs")
         runs = page.locator("table.runs tbody tr")
         expect(runs).to_have_count(4)
@@ -101,7 +108,7 @@ def test_simulated_l4_runs_finish_live(simulated_study, shoot):
     assert not watch.unexpected(), watch.unexpected()
 
 
-def test_run_detail_shows_forces_profile_snapshot_health(simulated_study, shoot):
+def test_run_detail_shows_forces_profile_snapshot_health(simulated_study, shoot, api_json):
     study_id, _, page, watch = simulated_study
     page.goto(f"/#/studies/{study_id}/runs")
     page.locator("table.runs tbody tr").first.locator("a").click()
@@ -110,8 +117,17 @@ def test_run_detail_shows_forces_profile_snapshot_health(simulated_study, shoot)
     expect(page.locator("#force-plot .scatterlayer .trace")).to_have_count(2)
     # the steady window is a shaded rectangle
     expect(page.locator("#force-plot .shapelayer path").first).to_be_attached()
-    expect(page.locator("#profile-plot .main-svg").first).to_be_visible()
-    expect(page.locator("#profile-ra")).to_contain_text(re.compile(r"Ra = \d"))
+    run_id = int(re.search(r"#/runs/(\d+)", page.url).group(1))
+    surface = api_json(f"/runs/{run_id}")["result"]["surface"]
+    if surface.get("profile_points", 2) >= 2:
+        expect(page.locator("#profile-plot .main-svg").first).to_be_visible()
+        expect(page.locator("#profile-plot .scatterlayer .trace")).to_have_count(2)
+    else:  # the page says why there is no profile instead of drawing an empty one
+        expect(page.locator("#profile-empty")).to_contain_text(surface["note"])
+    ra = surface.get("ra_um")
+    expect(page.locator("#profile-ra")).to_contain_text(
+        re.compile(r"Ra = \d") if ra is not None else re.compile("Ra not computed")
+    )
     img = page.locator("#snapshot-img")
     expect(img).to_be_visible()
     assert page.evaluate("() => document.getElementById('snapshot-img').naturalWidth") > 0

@@ -64,6 +64,7 @@ export function sig(value, s = 4) {
   const x = Number(value);
   if (!Number.isFinite(x)) return "—";
   if (x === 0) return "0";
+  if (Math.abs(x) < 1e-4) return x.toExponential(Math.max(0, s - 2)).replace(/-/g, "−");
   const digits = Math.max(0, Math.min(8, s - 1 - Math.floor(Math.log10(Math.abs(x)))));
   return String(Number(x.toFixed(digits))).replace("-", "−");
 }

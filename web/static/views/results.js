@@ -42,13 +42,13 @@ function responseTable(kind, factors, tables, unit) {
           const t = tables[f.name] || {};
           const m = t.means?.[l];
           const best = kind === "sn" && Number.isFinite(m) && m === Math.max(...(t.means || []).filter(Number.isFinite));
-          return h("td.num", { class: best ? "best" : "", title: f.levels[l] !== undefined ? `${f.name} = ${sig(f.levels[l])}${f.unit ? ` ${f.unit}` : ""}` : "" }, m === undefined ? "" : num(m, kind === "sn" ? 2 : 4));
+          return h("td.num", { class: best ? "best" : "", title: f.levels[l] !== undefined ? `${f.name} = ${sig(f.levels[l])}${f.unit ? ` ${f.unit}` : ""}` : "" }, m === undefined ? "" : kind === "sn" ? num(m, 2) : sig(m, 6));
         }),
       ),
     );
   }
   const foot = [
-    h("tr", h("th", { scope: "row" }, "Delta"), factors.map((f) => h("td.num", num(tables[f.name]?.delta, kind === "sn" ? 2 : 4)))),
+    h("tr", h("th", { scope: "row" }, "Delta"), factors.map((f) => h("td.num", kind === "sn" ? num(tables[f.name]?.delta, 2) : sig(tables[f.name]?.delta, 5)))),
     h("tr", h("th", { scope: "row" }, "Rank"), factors.map((f) => h("td.num.rank", String(tables[f.name]?.rank ?? "—")))),
   ];
   return table(["", ...factors.map((f) => f.name)], rows, {

@@ -155,8 +155,11 @@ export function renderRun(root, id) {
       api(`/runs/${enc}/surface.csv`, { as: "text" })
         .then((t) => {
           const prof = parseCsv(t);
-          if (!(prof.x_mm || []).length) {
-            profilePlot.replaceWith(h("p.alert.warn#profile-empty", `No profile points: ${result.surface?.note || "the run left no machined surface behind the tool"}.`));
+          const points = (prof.x_mm || []).length;
+          if (points < 2) {
+            profilePlot.replaceWith(
+              h("p.alert.warn#profile-empty", `${points ? "One profile point only" : "No profile points"}: ${result.surface?.note || "the run left no machined surface behind the tool"}.`),
+            );
             return null;
           }
           return charts.profile(profilePlot, prof);
