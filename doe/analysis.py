@@ -190,7 +190,7 @@ def analyze(
     notes += _tie_notes(tables.get("sn"))
     kept = table.kept
     if table.error_dof == 0 or table.error_ms is None:
-        notes.append("no error estimate: the prediction uses every term and has no interval")
+        notes.append("no usable error variance: the prediction at the optimum has no interval")
     optimum = _optimum(design, characteristic, on, y, obs_codes, nlevels, kept, pairs, dof, table,
                        alpha, confirmation_runs, tables, runs, stats_)  # fmt: skip
     adjust = _adjustment_factor(tables) if characteristic in NOMINAL else None

@@ -141,6 +141,8 @@ def _choose_pooled(terms: list[Term], total_dof: int, base_err: tuple[float, int
             raise AnalysisOptionError(
                 "pool", f"cannot pool {p!r}: no such term ({', '.join(names)})"
             )
+    if not chosen:
+        return [], "none"
     return [n for n in names if n in chosen], "explicit: " + ", ".join(chosen)
 
 

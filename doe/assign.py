@@ -129,6 +129,20 @@ def assign(
     inter: dict[str, list[int]] = {}
 
     symmetric = array.has_interaction_table and prune
+    deepest: list = [-1, ""]  # the furthest the search got, and the clash that stopped it
+
+    def owner(col: int, extra: dict[str, list[int]]) -> str:
+        for name, p in placed.items():
+            if col in p.columns:
+                return f"factor {name}"
+        for name, cols in {**inter, **extra}.items():
+            if col in cols:
+                return f"interaction {name}"
+        return "the factor being placed"
+
+    def clash(k: int, text: str) -> None:
+        if k > deepest[0]:
+            deepest[0], deepest[1] = k, text
 
     def dfs(k: int, used: set[int]) -> bool:
         nodes[0] += 1
@@ -140,9 +154,12 @@ def assign(
         span_placed = span_columns(array, [c for q in placed.values() for c in q.columns]) if (
             symmetric and placed) else frozenset()  # fmt: skip
         tried_outside = False
-        for p in cands[f.name]:
-            if used.intersection(p.columns):
-                continue
+        free = [p for p in cands[f.name] if not used.intersection(p.columns)]
+        if not free:
+            kind = "merged column triple" if cands[f.name][0].merged else "column"
+            clash(k, f"no free {kind} is left for factor {f.name} ({len(f.levels)} levels); "
+                     f"taken: {sorted(used)}")  # fmt: skip
+        for p in free:
             if symmetric and not span_placed.intersection(span_columns(array, list(p.columns))):
                 # Placements independent of everything placed so far are equivalent under the
                 # collineations that fix that span pointwise: trying one of them is enough.
@@ -162,7 +179,11 @@ def assign(
                         raise
                     ok = False
                     break
-                if taken.intersection(cols):
+                hit = sorted(taken.intersection(cols))
+                if hit:
+                    name = _pair_name(interactions, f.name, g)
+                    clash(k, f"{name} needs column(s) {cols} but column {hit[0]} is taken by "
+                             f"{owner(hit[0], new)} (with {f.name} on {list(p.columns)})")  # fmt: skip
                     ok = False
                     break
                 taken |= set(cols)
@@ -180,9 +201,12 @@ def assign(
 
     if not dfs(0, set()):
         what = "the factors" + (" and interactions" if interactions else "")
-        raise DesignFitError(
-            "array", f"{what} cannot be placed in {array.name} ({array.label}) without a clash"
-        )
+        text = f"{what} cannot be placed in {array.name} ({array.label}) without a clash"
+        if deepest[1]:
+            text += f"; the closest try: {deepest[1]}"
+        elif nodes[0] > max_nodes:
+            text += f" (search stopped after {max_nodes} placements)"
+        raise DesignFitError("array", text)
     ordered = {
         interaction_name(a, b): sorted(inter[interaction_name(a, b)]) for a, b in interactions
     }

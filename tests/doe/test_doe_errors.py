@@ -160,3 +160,16 @@ def test_bad_options():
         doe.analyze(design, obs, characteristic="larger_is_better", pool=["Z"])
     with pytest.raises(doe.AnalysisOptionError, match="^auto_rule: "):
         doe.analyze(design, obs, characteristic="larger_is_better", pool="auto", auto_rule="x")
+
+
+def test_automatic_placement_failure_names_the_colliding_columns():
+    # two disjoint pairs in L8: the C x D column is always one of A, B, A x B (Fano plane)
+    with pytest.raises(doe.DesignFitError) as info:
+        doe.make_design([F(n, [1, 2]) for n in "ABCD"], [("A", "B"), ("C", "D")], array="L8")
+    assert "C×D needs column(s) [" in str(info.value) and "is taken by" in str(info.value)
+    with pytest.raises(
+        doe.DesignFitError, match="no free merged column triple is left for factor C"
+    ):
+        doe.make_design(
+            [F("A", [1, 2, 3, 4]), F("B", [1, 2]), F("C", [1, 2, 3])], [("A", "B")], "L16"
+        )
