@@ -64,10 +64,40 @@ def kerf(*args: str, env: dict[str, str]) -> subprocess.CompletedProcess:
     )
 
 
-def test_kerf_serve_smoke(tmp_path: Path):
+def bare_env(tmp_path: Path) -> dict[str, str]:
+    """A fresh machine: no KERF_* settings, an empty data directory, no server of any kind."""
     env = {k: v for k, v in os.environ.items() if not k.startswith("KERF_")}
     env["KERF_DATA_DIR"] = str(tmp_path / "kerf-data")
     env["PYTHONPATH"] = str(Path(__file__).resolve().parents[2])  # this checkout, installed or not
+    return env
+
+
+def wait_healthy(server: subprocess.Popen, url: str, log_path: Path) -> dict:
+    deadline = time.monotonic() + 90
+    health = None
+    while time.monotonic() < deadline:
+        assert server.poll() is None, log_path.read_text()
+        try:
+            health = httpx.get(f"{url}/health", timeout=5).json()
+            if health["status"] == "ok":
+                return health
+        except (httpx.HTTPError, ValueError):
+            pass
+        time.sleep(0.5)
+    raise AssertionError((health, log_path.read_text()))
+
+
+def stop(process: subprocess.Popen) -> int:
+    process.send_signal(signal.SIGTERM)
+    try:
+        return process.wait(timeout=60)
+    except subprocess.TimeoutExpired:
+        process.kill()
+        raise
+
+
+def test_kerf_serve_smoke(tmp_path: Path):
+    env = bare_env(tmp_path)
     port = free_port()
     url = f"http://127.0.0.1:{port}"
     log = open(tmp_path / "serve.log", "w")  # noqa: SIM115
@@ -75,18 +105,7 @@ def test_kerf_serve_smoke(tmp_path: Path):
         [str(KERF), "serve", "--port", str(port)], env=env, stdout=log, stderr=subprocess.STDOUT
     )
     try:
-        deadline = time.monotonic() + 90
-        health = None
-        while time.monotonic() < deadline:
-            assert server.poll() is None, (tmp_path / "serve.log").read_text()
-            try:
-                health = httpx.get(f"{url}/health", timeout=5).json()
-                if health["status"] == "ok":
-                    break
-            except (httpx.HTTPError, ValueError):
-                pass
-            time.sleep(0.5)
-        assert health and health["status"] == "ok", (health, (tmp_path / "serve.log").read_text())
+        health = wait_healthy(server, url, tmp_path / "serve.log")
         assert health["database"]["ok"] and health["broker"]["ok"]
         assert (tmp_path / "kerf-data" / "kerf.sqlite").is_file()
 
@@ -126,15 +145,50 @@ def test_kerf_serve_smoke(tmp_path: Path):
         assert " exited with " not in (tmp_path / "serve.log").read_text(), "a worker died"
     finally:
         workers = workers | descendants(server.pid) if "workers" in locals() else set()
-        server.send_signal(signal.SIGTERM)
-        try:
-            code = server.wait(timeout=60)
-        except subprocess.TimeoutExpired:
-            server.kill()
-            raise
+        code = stop(server)
         log.close()
     assert code == 0, (tmp_path / "serve.log").read_text()
     deadline = time.monotonic() + 10
     while time.monotonic() < deadline and any(alive(p) for p in workers):
         time.sleep(0.2)
     assert not [p for p in workers if alive(p)], "worker processes outlived kerf serve"
+
+
+def test_kerf_serve_no_worker_starts_no_process(tmp_path: Path):
+    env = bare_env(tmp_path)
+    port = free_port()
+    with open(tmp_path / "serve.log", "w") as log:
+        server = subprocess.Popen(
+            [str(KERF), "serve", "--port", str(port), "--no-worker"],
+            env=env,
+            stdout=log,
+            stderr=subprocess.STDOUT,
+        )
+        try:
+            wait_healthy(server, f"http://127.0.0.1:{port}", tmp_path / "serve.log")
+            time.sleep(1.0)
+            assert descendants(server.pid) == set()
+        finally:
+            assert stop(server) == 0, (tmp_path / "serve.log").read_text()
+
+
+def test_kerf_worker_starts_and_stops(tmp_path: Path):
+    env = bare_env(tmp_path)
+    with open(tmp_path / "worker.log", "w") as log:
+        worker = subprocess.Popen(
+            [str(KERF), "worker"], env=env, stdout=log, stderr=subprocess.STDOUT
+        )
+        try:
+            deadline = time.monotonic() + 60
+            while (
+                time.monotonic() < deadline and "ready" not in (tmp_path / "worker.log").read_text()
+            ):
+                assert worker.poll() is None, (tmp_path / "worker.log").read_text()
+                time.sleep(0.5)
+            text = (tmp_path / "worker.log").read_text()
+            assert "ready" in text, text
+            assert "solo" in text  # never a forking pool (Numba)
+            assert (tmp_path / "kerf-data" / "kerf.sqlite").is_file()  # upgraded at start
+        finally:
+            code = stop(worker)
+    assert code == 0, (tmp_path / "worker.log").read_text()
