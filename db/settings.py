@@ -31,6 +31,10 @@ class Settings(BaseSettings):
     heartbeat_seconds: float = 10.0
     max_attempts: int = 3  # worker losses before a run is failed with "worker lost N times"
     maintenance_seconds: float = 20.0  # beat period of the reaper + schedule firing
+    # A run queued this long and never claimed has its message sent again: kombu's virtual
+    # transports lose a message taken by a worker killed before it claimed the run. Duplicates
+    # are harmless (the claim takes one), so this only needs to exceed a typical queue wait.
+    resend_queued_after_s: float = 1800.0
     retry_backoff_max_s: float = 120.0
     progress_min_interval_s: float = 1.0  # throttle of progress writes from the solver callback
     # Redis/SQS visibility timeout: longer than the longest run, so a healthy run is never

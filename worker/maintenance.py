@@ -1,4 +1,4 @@
-"""The periodic maintenance beat runs every ``maintenance_seconds``: the reaper and schedules.
+"""The periodic maintenance beat runs every ``maintenance_seconds``: reaper, re-send, schedules.
 
 Both are safe to run from several beats at once: each change is a conditional UPDATE (the
 reaper's on the lease, the schedule's compare-and-set on ``last_fired_at``) that only one
@@ -8,7 +8,7 @@ caller wins, and only the winner sends messages or creates a study.
 from __future__ import annotations
 
 import logging
-from datetime import datetime
+from datetime import datetime, timedelta
 from typing import Any
 
 from croniter import croniter
@@ -78,6 +78,37 @@ def reap_expired_leases(settings: Settings | None = None) -> dict[str, list[int]
     for run_id in failed:
         log.error("run %s: worker lost %d times, failed", run_id, settings.max_attempts)
     return {"requeued": requeued, "failed": failed}
+
+
+def resend_stale_queued(settings: Settings | None = None) -> list[int]:
+    """Send again the message of every run ``queued`` for ``resend_queued_after_s`` unclaimed.
+
+    ``queued_at`` moves forward with the re-send (compare-and-set on it), so each stale run gets
+    one more message per period whichever beat does it.
+    """
+    from worker.tasks import _send
+
+    settings = settings or get_settings()
+    maker = get_sessionmaker(settings.database_url)
+    now = utcnow()
+    cutoff = now - timedelta(seconds=settings.resend_queued_after_s)
+    with maker() as session:
+        stale = session.execute(
+            select(Run.id, Run.queued_at).where(Run.status == "queued", Run.queued_at < cutoff)
+        ).all()
+    resent: list[int] = []
+    for run_id, queued_at in stale:
+        with maker.begin() as session:
+            result = session.execute(
+                update(Run)
+                .where(Run.id == run_id, Run.status == "queued", Run.queued_at == queued_at)
+                .values(queued_at=now)
+                .execution_options(synchronize_session=False)
+            )
+            if result.rowcount == 1:
+                _send(run_id)
+                resent.append(run_id)
+    return resent
 
 
 def next_due(cron: str, after: datetime) -> datetime:
@@ -150,8 +181,15 @@ def fire_due_schedules(settings: Settings | None = None, now: datetime | None = 
 def run_maintenance(settings: Settings | None = None) -> dict[str, Any]:
     settings = settings or get_settings()
     reaped = reap_expired_leases(settings)
+    resent = resend_stale_queued(settings)
     studies = fire_due_schedules(settings)
-    return {**reaped, "studies_created": studies}
+    return {**reaped, "resent": resent, "studies_created": studies}
 
 
-__all__ = ["fire_due_schedules", "next_due", "reap_expired_leases", "run_maintenance"]
+__all__ = [
+    "fire_due_schedules",
+    "next_due",
+    "reap_expired_leases",
+    "resend_stale_queued",
+    "run_maintenance",
+]

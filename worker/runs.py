@@ -19,8 +19,9 @@ import uuid
 from datetime import timedelta
 from typing import Any
 
+from kombu.exceptions import OperationalError as KombuOperationalError
 from sqlalchemy import Engine, and_, func, or_, select, update
-from sqlalchemy.exc import DBAPIError, OperationalError
+from sqlalchemy.exc import DBAPIError, InterfaceError, OperationalError
 from sqlalchemy.orm import Session
 
 from db.arrays import pack_arrays, pack_blobs
@@ -30,6 +31,24 @@ from db.settings import Settings, get_settings
 from db.upsert import upsert
 
 log = logging.getLogger(__name__)
+
+
+def is_infrastructure_error(exc: BaseException) -> bool:
+    """A lost database or broker connection (retried), not a fault of the run (recorded).
+
+    An ``IntegrityError`` is a ``DBAPIError`` too, but retrying it cannot help.
+    """
+    if isinstance(exc, (OperationalError, InterfaceError)):
+        return True
+    if isinstance(exc, DBAPIError):
+        return bool(exc.connection_invalidated)
+    if isinstance(exc, (ConnectionError, TimeoutError, KombuOperationalError)):
+        return True
+    try:
+        import redis.exceptions
+    except ImportError:  # pragma: no cover
+        return False
+    return isinstance(exc, (redis.exceptions.ConnectionError, redis.exceptions.TimeoutError))
 
 
 class RunAbandoned(Exception):
@@ -348,10 +367,11 @@ def execute_run(
         except solver.SolverError as exc:
             outcome = "failed"
             diagnosis = {"check": "solver", "message": str(exc)}
-        except (OperationalError, DBAPIError, ConnectionError):
-            _release(maker, run_id, worker_id)
-            raise
-        except Exception as exc:  # a bug is deterministic: retrying would loop forever
+        except Exception as exc:
+            if is_infrastructure_error(exc):
+                _release(maker, run_id, worker_id)
+                raise
+            # anything else is a bug, and deterministic: retrying would loop forever
             log.exception("run %s: unexpected error", run_id)
             outcome = "failed"
             diagnosis = {"check": "error", "message": f"{type(exc).__name__}: {exc}"}

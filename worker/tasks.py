@@ -13,33 +13,16 @@ import logging
 from typing import Any
 
 from celery import Task
-from kombu.exceptions import OperationalError as KombuOperationalError
 from sqlalchemy import select, update
-from sqlalchemy.exc import DBAPIError, OperationalError
 from sqlalchemy.orm import Session
 
 from db.models import Run, Study, utcnow
 from db.session import get_sessionmaker
 from db.settings import get_settings
 from worker.app import celery_app
-from worker.runs import execute_run
+from worker.runs import execute_run, is_infrastructure_error
 
 log = logging.getLogger(__name__)
-
-# Errors of the infrastructure, not of the run: retried with exponential backoff.
-INFRASTRUCTURE_ERRORS: tuple[type[BaseException], ...] = (
-    OperationalError,
-    DBAPIError,
-    KombuOperationalError,
-    ConnectionError,
-    TimeoutError,
-)
-try:  # redis-py's errors do not derive from the built-in ConnectionError
-    import redis.exceptions
-
-    INFRASTRUCTURE_ERRORS += (redis.exceptions.ConnectionError, redis.exceptions.TimeoutError)
-except ImportError:  # pragma: no cover
-    pass
 
 
 @celery_app.task(name="kerf.run_simulation", bind=True, max_retries=None, acks_late=True)
@@ -47,7 +30,9 @@ def run_simulation(self: Task, run_id: int, replicate: int | None = None) -> str
     """Simulate run ``run_id`` (every replicate without a result, or only ``replicate``)."""
     try:
         return execute_run(run_id, replicate)
-    except INFRASTRUCTURE_ERRORS as exc:
+    except Exception as exc:
+        if not is_infrastructure_error(exc):
+            raise
         settings = get_settings()
         countdown = min(settings.retry_backoff_max_s, 2.0 ** min(self.request.retries, 10))
         log.warning("run %s: %s; retry in %.0f s", run_id, exc, countdown)

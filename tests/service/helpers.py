@@ -17,7 +17,8 @@ from db.models import Observation, Run, RunResult
 from db.session import session_scope
 from db.settings import Settings
 
-# A draft scene that runs in seconds: 4 particles across the chip, a 0.1 mm cut.
+# A scene that runs in seconds: 4 particles across the chip, a 0.1 mm cut (288 particles).
+# Fast cutting speeds keep the step count small (steps ~ length (c + v) / (v CFL h)).
 TINY_SCENE: dict[str, Any] = {
     "resolution": {"particles_per_chip": 4},
     "cut": {"length_mm": 0.1},
@@ -27,12 +28,11 @@ L4_REQUEST: dict[str, Any] = {
     "name": "L4 rake/friction/speed",
     "array": "L4",
     "mode": "simulated",
-    "tier": "draft",
     "replicates": 1,
     "factors": [
         {"name": "A", "parameter": "tool.rake_deg", "unit": "deg", "levels": [0.0, 10.0]},
         {"name": "B", "parameter": "friction", "unit": "", "levels": [0.2, 0.4]},
-        {"name": "C", "parameter": "cut.speed_m_min", "unit": "m/min", "levels": [60.0, 120.0]},
+        {"name": "C", "parameter": "cut.speed_m_min", "unit": "m/min", "levels": [300.0, 600.0]},
     ],
     "response": {"output": "forces.fc_n_per_mm", "characteristic": "smaller_is_better"},
     "scene": TINY_SCENE,

@@ -141,3 +141,19 @@ def test_schedule_with_a_bad_template_stays_due_and_writes_nothing(stack: Settin
         assert s.scalars(select(Study)).all() == []
         assert s.scalars(select(Schedule.last_fired_at)).one() is None
     assert queued_messages(stack) == 0
+
+
+def test_a_run_queued_too_long_is_sent_again_once(stack: Settings) -> None:
+    from worker.maintenance import resend_stale_queued
+
+    url = stack.database_url
+    with session_scope(url) as s:
+        study = create_study(s, copy.deepcopy(L4_REQUEST))
+        stale, fresh = study.runs[0], study.runs[1]
+        stale.status, stale.queued_at = "queued", utcnow() - timedelta(hours=2)
+        fresh.status, fresh.queued_at = "queued", utcnow()
+        stale_id = stale.id
+    results = _race(3, lambda: resend_stale_queued(stack))
+    assert [r for res in results for r in res] == [stale_id]
+    assert queued_messages(stack) == 1
+    assert resend_stale_queued(stack) == []  # not again until another period has passed

@@ -159,3 +159,44 @@ def test_worker_sigkilled_mid_run_is_requeued_and_completed_once(scaleout, tmp_p
     with session_scope(url) as s:
         holder = s.scalars(select(RunResult.worker_id).where(RunResult.run_id == run_id)).one()
     assert holder.split(":")[1] == str(rescuer.pid)
+
+
+def test_cancel_stops_a_running_run_and_the_worker_goes_on(embedded, tmp_path: Path) -> None:
+    """Cancellation: the progress callback sees the run cancelled and stops the solver; the
+    run stores nothing and the same worker takes the next run."""
+    require_solver()
+    from worker.studies import cancel_study
+
+    settings = embedded(progress_min_interval_s=0.1)
+    url = settings.database_url
+    long_request = copy.deepcopy(L4_REQUEST)
+    long_request["scene"] = {**long_request["scene"], "cut": {"length_mm": 0.3}}
+    study_id, run_ids = _study(url, long_request)
+    _, next_ids = _study(url)
+    worker = WorkerProcess(settings, "solo-cancel", tmp_path / "logs")
+    try:
+        assert enqueue_run(run_ids[0])
+        wait_for(
+            lambda: (r := _run(url, run_ids[0])).status == "running" and r.progress > 0,
+            RUN_TIMEOUT_S,
+            interval_s=0.05,
+            what="the run running with progress",
+            logs=worker.log_tail,
+        )
+        with session_scope(url) as s:
+            cancel_study(s, study_id)
+        cancelled_at = time.monotonic()
+        assert enqueue_run(next_ids[0])
+        wait_for(
+            lambda: _run(url, next_ids[0]).status == "done",
+            RUN_TIMEOUT_S,
+            what="the next run done",
+            logs=worker.log_tail,
+        )
+        assert "'cancelled'" in worker.log_tail(50000)
+        assert time.monotonic() - cancelled_at < RUN_TIMEOUT_S
+    finally:
+        worker.stop()
+    assert _run(url, run_ids[0]).status == "cancelled"
+    assert counts(url, run_ids[0]) == (0, 0)
+    assert counts(url, next_ids[0]) == (1, 1)
