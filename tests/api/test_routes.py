@@ -316,3 +316,55 @@ def test_analysis_of_simulated_results_with_a_measured_override(client, engine):
     assert mixed["sn_per_run"][1:] == pytest.approx(simulated["sn_per_run"][1:])
     body = client.get(f"/api/v1/studies/{study['id']}").json()
     assert {o["source"] for o in body["runs"][0]["observations"]} == {"simulated", "measured"}
+
+
+def test_interaction_rows_and_pooling_them_by_name(client):
+    body = {
+        "name": "L8 with A×B",
+        "factors": [{"name": n, "levels": [1, 2]} for n in "ABC"],
+        "interactions": [["A", "B"]],
+        "response": {"output": "ra", "characteristic": "smaller_is_better"},
+        "mode": "measured",
+        "replicates": 2,
+    }
+    study = client.post("/api/v1/studies", json=body)
+    assert study.status_code == 201, study.text
+    study = study.json()
+    assert study["array"] == "L8" and study["interaction_columns"] == {"A×B": [3]}
+    values = [
+        [0.8, 0.9],
+        [1.1, 1.0],
+        [0.7, 0.75],
+        [1.3, 1.2],
+        [0.9, 1.0],
+        [1.0, 1.1],
+        [0.6, 0.7],
+        [1.2, 1.4],
+    ]
+    for number, pair in enumerate(values, start=1):
+        client.put(
+            f"/api/v1/studies/{study['id']}/runs/{number}/observations", json={"values": pair}
+        )
+    for pool in ("A×B", "AxB"):
+        result = client.get(f"/api/v1/studies/{study['id']}/analysis", params={"pool": pool})
+        assert result.status_code == 200, result.text
+        rows = {r["source"]: r for r in result.json()["anova"]["rows"]}
+        assert rows["A×B"]["pooled"] is True and rows["A"]["pooled"] is False
+
+
+def test_confirmation_of_a_simulated_study_is_queued(launch_client):
+    from db.models import Observation
+
+    client = launch_client
+    study = client.post("/api/v1/studies", json=simulated_body()).json()
+    with Session(client.app.state.engine) as session:
+        for run, ra in zip(
+            study["runs"], [0.4, 0.5, 0.6, 0.45, 0.55, 0.65, 0.5, 0.6, 0.7], strict=True
+        ):
+            session.add(Observation(run_id=run["id"], replicate=1, value=ra, source="simulated"))
+        session.commit()
+    response = client.post(f"/api/v1/studies/{study['id']}/confirm", json={"pool": "auto"})
+    assert response.status_code == 202, response.text
+    runs = response.json()["runs"]
+    assert len(runs) == 1 and runs[0]["status"] == "queued" and runs[0]["number"] == 10
+    assert response.json()["confirmation"]["verdict"] == "pending"
