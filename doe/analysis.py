@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -26,6 +26,9 @@ from .sn import (
     run_statistics,
     sn_ratio,
 )
+
+if TYPE_CHECKING:  # pandas only when a frame is asked for
+    import pandas as pd
 
 NEAR_TIE_FRACTION = 0.05  # best two levels closer than 5 % of the factor's Delta: say so
 # Two-step optimisation (Phadke 1989, Sect. 5.4): an adjustment factor moves the mean but hardly
@@ -94,7 +97,7 @@ class Analysis:
             }
         )
 
-    def to_frame(self):
+    def to_frame(self) -> pd.DataFrame:
         """One row per run: its levels, S/N, mean, s and ln s."""
         frame = self.design.to_frame()
         frame["sn"] = self.sn_per_run if self.sn_per_run is not None else None
@@ -103,10 +106,10 @@ class Analysis:
         frame["ln_s"] = self.ln_s_per_run
         return frame
 
-    def anova_frame(self):
+    def anova_frame(self) -> pd.DataFrame:
         return self.anova.to_frame()
 
-    def response_frame(self, characteristic: str = "sn"):
+    def response_frame(self, characteristic: str = "sn") -> pd.DataFrame:
         return self.response_tables[characteristic].to_frame()
 
 

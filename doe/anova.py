@@ -23,11 +23,15 @@ Pooling moves a term's SS and dof into the error. ``auto`` rules (name recorded 
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
 from scipy import stats
 
 from .errors import AnalysisOptionError
+
+if TYPE_CHECKING:  # pandas only when a frame is asked for
+    import pandas as pd
 
 AUTO_RULES = {
     "half": "auto: pool the smallest-SS terms while error dof < half of total dof (Roy 2010)",
@@ -101,7 +105,7 @@ class AnovaResult:
             "notes": list(self.notes),
         }
 
-    def to_frame(self):
+    def to_frame(self) -> pd.DataFrame:
         import pandas as pd
 
         records = [r.to_dict() for r in self.rows]

@@ -12,13 +12,16 @@ Full factorials are candidates too (up to 4096 runs); an orthogonal array wins a
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from .assign import Placement, assign, interaction_name, tricks
 from .catalogue import OrthogonalArray, full_factorial, get_array, list_arrays
 from .errors import DesignFitError, DoeError, FactorError, InteractionError
+
+if TYPE_CHECKING:  # pandas only when a frame is asked for
+    import pandas as pd
 
 MIN_ERROR_DOF = 2
 MAX_RUN_RATIO = 2.0
@@ -148,7 +151,7 @@ class Design:
             for r in range(self.runs)
         ]
 
-    def to_frame(self):
+    def to_frame(self) -> pd.DataFrame:
         import pandas as pd
 
         table = self.run_table()

@@ -11,8 +11,12 @@ the mean of smaller-is-better, the smallest; equal means pick the lower level.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
+
+if TYPE_CHECKING:  # pandas only when a frame is asked for
+    import pandas as pd
 
 
 @dataclass
@@ -43,7 +47,7 @@ class ResponseTable:
     def to_dict(self) -> dict:
         return {name: fr.to_dict() for name, fr in self.factors.items()}
 
-    def to_frame(self):
+    def to_frame(self) -> pd.DataFrame:
         import pandas as pd
 
         width = max(len(fr.means) for fr in self.factors.values())

@@ -77,6 +77,16 @@ def test_taguchi_layouts_L8_L9_L8_mixed():
         assert np.array_equal(doe.get_array(name).rows, expect), name
 
 
+def test_taguchi_layouts_last_rows_L16_L27_L25():
+    assert doe.get_array("L16").rows[15].tolist() == [2, 2, 1, 2, 1, 1, 2, 2, 1, 1, 2, 1, 2, 2, 1]
+    assert doe.get_array("L27").rows[26].tolist() == [3, 3, 2, 1, 3, 2, 1, 2, 1, 3, 1, 3, 2]
+    assert doe.get_array("L27").rows[9].tolist() == [2, 1, 2, 3, 1, 2, 3, 1, 2, 3, 1, 2, 3]
+    assert doe.get_array("L25").rows[6].tolist() == [2, 2, 3, 4, 5, 1]
+    # L81 basic columns 1, 2, 5, 14 form the full 3^4 factorial
+    rows = doe.get_array("L81").rows
+    assert len({tuple(r) for r in rows[:, [0, 1, 4, 13]]}) == 81
+
+
 def test_L18_is_taguchis_table():
     rows = doe.get_array("L18").rows
     assert list(rows[:, 0]) == [1] * 9 + [2] * 9  # column 1 two-level
