@@ -61,6 +61,9 @@ def test_when_tokens_are_required(setting, host, required):
 def test_beyond_loopback_a_token_is_required(open_app):
     assert open_app.get("/health").status_code == 200  # always open
     assert open_app.get("/api/v1/health").status_code == 200
+    # the dashboard itself loads, so that it can ask for a token when the API answers 401
+    assert open_app.get("/").status_code == 200
+    assert open_app.get("/static/api.js").status_code == 200
     for method, path in [
         ("GET", "/api/v1/studies"),
         ("GET", "/api/v1/arrays"),
