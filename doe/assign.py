@@ -4,8 +4,8 @@ A depth-first search in the spirit of Taguchi's linear graphs (Phadke 1989, Ch. 
 interactions are placed first, and a placement is kept only if every requested interaction
 between placed factors lands on columns that are still free. Odd factors are fitted by
 
-- dummy levels: an L-level factor in a column of more levels repeats its first level in the
-  extra column levels (Phadke 1989, Sect. 7.5) - the unused contrast goes to the error;
+- dummy levels: an L-level factor in a column of more levels repeats its levels cyclically in
+  the extra column levels (Phadke 1989, Sect. 7.5) - the unused contrast goes to the error;
 - column merging: a 4-level (or, with a dummy level, 3-level) factor in a 2-level generated
   array takes columns i, j and i XOR j (Phadke 1989, Sect. 7.6).
 """

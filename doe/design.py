@@ -115,14 +115,17 @@ class Design:
             p = self.placements[f.name]
             if p.column_levels > len(f.levels):
                 mapping = [f.levels[i] for i in self._level_map(f)]
-                out[f.name] = {"repeated_level": f.levels[0], "column_levels": mapping}
+                counts = {repr(v): mapping.count(v) for v in mapping}
+                repeated = [v for v in f.levels if counts[repr(v)] > 1]
+                out[f.name] = {"repeated_levels": repeated, "column_levels": mapping}
         return out
 
     def _level_map(self, f: Factor) -> list[int]:
         """Factor level index (0-based) for each column level 1..column_levels."""
         n = len(f.levels)
-        # dummy treatment: column levels beyond the factor's repeat its first level
-        return [k if k < n else 0 for k in range(self.placements[f.name].column_levels)]
+        # dummy treatment (Phadke 1989, Sect. 7.5): the extra column levels repeat the factor's
+        # levels cyclically - 2 in 3 -> 1 2 1, 3 in 4 -> 1 2 3 1, 2 in 4 -> 1 2 1 2 (balanced)
+        return [k % n for k in range(self.placements[f.name].column_levels)]
 
     def column_levels(self, name: str) -> np.ndarray:
         """1-based level of the placement per run (merged triples read from columns i, j)."""
@@ -311,7 +314,7 @@ def _build(oa, factors, places, inter, pairs, reason, dof) -> Design:
     for name, info in design.dummy_levels.items():
         design.notes.append(
             f"{name}: dummy level - column levels {len(info['column_levels'])} map to "
-            f"{info['column_levels']} (level {info['repeated_level']!r} repeated)"
+            f"{info['column_levels']} (levels {info['repeated_levels']} repeated)"
         )
     for name, cols in design.merged_columns.items():
         design.notes.append(f"{name}: 4-level column merged from columns {cols} of {oa.name}")

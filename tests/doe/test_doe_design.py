@@ -71,10 +71,16 @@ def test_dummy_level_is_recorded():
     d = doe.make_design(
         [F("Tool", ["carbide", "cermet"])] + [F(n, [1, 2, 3]) for n in "BC"], array="L9"
     )
-    assert d.dummy_levels == {"Tool": {"repeated_level": "carbide",
+    assert d.dummy_levels == {"Tool": {"repeated_levels": ["carbide"],
                                        "column_levels": ["carbide", "cermet", "carbide"]}}  # fmt: skip
     levels = [r["levels"]["Tool"] for r in d.run_table()]
     assert levels.count("carbide") == 6 and any("dummy level" in n for n in d.notes)
+
+
+def test_two_level_factor_in_a_four_level_column_stays_balanced():
+    d = doe.make_design([F("A", [1, 2])] + [F(n, [1, 2, 3, 4]) for n in "BC"], array="L16(4^5)")
+    assert d.dummy_levels["A"] == {"repeated_levels": [1, 2], "column_levels": [1, 2, 1, 2]}
+    assert np.bincount(d.level_codes()["A"]).tolist() == [8, 8]
 
 
 def test_three_level_factor_in_two_level_array_by_merge_and_dummy():
