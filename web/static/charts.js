@@ -32,7 +32,8 @@ const CONFIG = { responsive: true, displaylogo: false, modeBarButtonsToRemove: [
 
 function draw(el, data, layout) {
   el.classList.add("chart");
-  return plotly().newPlot(el, data, layout, CONFIG);
+  // on a phone the mode bar would sit on the legend; pinch-zoom does its work there
+  return plotly().newPlot(el, data, layout, narrow(el) ? { ...CONFIG, displayModeBar: false } : CONFIG);
 }
 
 // A chart whose layout depends on the width (panels per row, height) is drawn again when the

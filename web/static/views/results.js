@@ -69,7 +69,7 @@ function anovaTable(anova, alpha) {
       h("td.num", num(r.ss, 4)),
       h("td.num", num(r.ms, 4)),
       h("td.num", r.pooled ? "" : num(r.f, 3)),
-      h("td.num", { class: Number(r.p) < alpha && !r.pooled ? "signif" : "" }, r.pooled ? "" : num(r.p, 4)),
+      h("td.num", { class: Number(r.p) < alpha && !r.pooled ? "signif" : "" }, r.pooled ? "" : typeof r.p === "number" && r.p < 1e-4 ? "< 0.0001" : num(r.p, 4)),
       h("td.num", num(r.contribution_pct, 2)),
       h("td.num", { class: negative ? "negative" : "", title: negative ? "negative pure SS: a candidate for pooling" : "" }, r.pooled ? "" : num(r.pure_contribution_pct, 2), negative ? h("span.tag.warn", "pool") : null),
     );

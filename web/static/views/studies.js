@@ -66,16 +66,16 @@ export function renderStudies(root) {
             if (ev.target.closest("a")) return;
             location.hash = `#/studies/${encodeURIComponent(s.id)}`;
           } },
-          h("td", h("a", { href: `#/studies/${encodeURIComponent(s.id)}` }, s.name || `Study ${s.id}`)),
-          h("td", s.array || "—"),
-          h("td", s.mode || "—"),
+          h("td.name-cell", h("a", { href: `#/studies/${encodeURIComponent(s.id)}` }, s.name || `Study ${s.id}`)),
+          h("td", { dataset: { label: "Array" } }, s.array || "—"),
+          h("td", { dataset: { label: "Mode" } }, s.mode || "—"),
           h(
             "td.progress-cell",
-            progressBar(s.progress, s.status),
-            done !== null && all !== null ? h("span.small.muted", `${done} / ${all} runs`) : null,
+            { dataset: { label: "Progress" } },
+            h("div", progressBar(s.progress, s.status), done !== null && all !== null ? h("span.small.muted", `${done} / ${all} runs`) : null),
           ),
-          h("td", badge(s.status)),
-          h("td.nowrap", date(s.created_at)),
+          h("td", { dataset: { label: "Status" } }, badge(s.status)),
+          h("td.nowrap", { dataset: { label: "Created" } }, date(s.created_at)),
         );
       });
       clear(out, table(["Name", "Array", "Mode", "Progress", "Status", "Created"], rows, { class: "studies" }));
