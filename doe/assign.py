@@ -128,7 +128,8 @@ def assign(
     placed: dict[str, Placement] = {}
     inter: dict[str, list[int]] = {}
 
-    symmetric = array.has_interaction_table and prune
+    # the symmetry argument needs every projective point as a column: pure generated arrays
+    symmetric = array.vectors is not None and prune
     deepest: list = [-1, ""]  # the furthest the search got, and the clash that stopped it
 
     def owner(col: int, extra: dict[str, list[int]]) -> str:

@@ -50,6 +50,7 @@ class OrthogonalArray:
     vectors: list[tuple[int, ...]] | None = None
     construction: str = ""
     parent_columns: list[tuple[int, ...]] | None = field(default=None, repr=False)
+    parent: str | None = None  # merged arrays: the 2-level array their columns come from
 
     @property
     def columns(self) -> int:
@@ -62,7 +63,7 @@ class OrthogonalArray:
 
     @property
     def has_interaction_table(self) -> bool:
-        return self.vectors is not None
+        return self.vectors is not None or self.parent is not None
 
     def to_dict(self, rows: bool = False) -> dict:
         out = {"name": self.name, "runs": self.runs, "levels": list(self.levels)}
@@ -210,7 +211,7 @@ def _build(name: str) -> OrthogonalArray:
     how = f"column merging of {parent}: " + ", ".join(str(g) for g in groups)
     return OrthogonalArray(
         name, rows.shape[0], levels, _freeze(rows), level_label(rows.shape[0], levels),
-        construction=how, parent_columns=parents,
+        construction=how, parent_columns=parents, parent=parent,
     )  # fmt: skip
 
 

@@ -5,6 +5,10 @@ to a non-zero multiple. The interaction of columns with vectors u and v lives in
 columns u + lambda v (lambda != 0): for q = 2 that is the single column i XOR j, for L27 the
 two columns of u + v and u + 2v (columns 1 x 2 -> 3, 4), for L16(4^5) three columns.
 
+Merged arrays (L8(4^1 2^4), the L16 mixed ones, L32(2^1 4^9)) take their interactions from the
+2-level array they were merged from; an interaction that lands on part of a 4-level column has
+no column of its own there and is refused.
+
 A factor may occupy several columns (a 4-level factor merged from 2-level columns i, j, i^j).
 Then the A x B interaction occupies every column of span(A u B) that is in neither span(A) nor
 span(B) - (L_A - 1)(L_B - 1) degrees of freedom, as it must.
@@ -59,7 +63,37 @@ def interaction_columns(array: OrthogonalArray, cols_a: list[int], cols_b: list[
             "many columns); use a generated array (L4, L8, L16, L32, L9, L27, L81, L16(4^5), "
             "L64(4^21), L25)",
         )
+    if array.vectors is None:
+        return _merged_interaction(array, cols_a, cols_b)
     return list(_interaction(array.name, tuple(sorted(cols_a)), tuple(sorted(cols_b))))
+
+
+def _merged_interaction(array: OrthogonalArray, cols_a: list[int], cols_b: list[int]) -> list[int]:
+    """A merged array's interaction, through the 2-level array its columns were merged from."""
+    parent = get_array(array.parent)
+    groups = array.parent_columns
+    pa = [c for m in cols_a for c in groups[m - 1]]
+    pb = [c for m in cols_b for c in groups[m - 1]]
+    wanted = set(interaction_columns(parent, pa, pb))
+    out = []
+    for m, group in enumerate(groups, 1):
+        hit = wanted & set(group)
+        if hit and hit != set(group):
+            raise InteractionError(
+                "interactions",
+                f"the interaction of columns {sorted(cols_a)} and {sorted(cols_b)} of {array.name} "
+                f"falls on part of its 4-level column {m} ({parent.name} columns {list(group)}); "
+                f"use {parent.name} with column merging instead",
+            )
+        if hit:
+            out.append(m)
+    if {c for m in out for c in groups[m - 1]} != wanted:
+        raise InteractionError(
+            "interactions",
+            f"the interaction of columns {sorted(cols_a)} and {sorted(cols_b)} of {array.name} "
+            f"falls on {parent.name} columns that {array.name} leaves out",
+        )
+    return out
 
 
 @cache
@@ -74,12 +108,18 @@ def _interaction(name: str, cols_a: tuple[int, ...], cols_b: tuple[int, ...]) ->
     return tuple(sorted(span_columns(array, cols_a + cols_b) - span_a - span_b))
 
 
-def interaction_table(array: str | OrthogonalArray) -> dict[tuple[int, int], list[int]]:
-    """{(i, j): columns of the i x j interaction} for every pair of columns i < j."""
+def interaction_table(array: str | OrthogonalArray) -> dict[tuple[int, int], list[int] | None]:
+    """{(i, j): columns of the i x j interaction} for every pair of columns i < j.
+
+    In a merged array a pair whose interaction falls on part of a 4-level column maps to None.
+    """
     array = get_array(array)
     n = array.columns
-    return {
-        (i, j): interaction_columns(array, [i], [j])
-        for i in range(1, n + 1)
-        for j in range(i + 1, n + 1)
-    }
+    table: dict[tuple[int, int], list[int] | None] = {}
+    for i in range(1, n + 1):
+        for j in range(i + 1, n + 1):
+            try:
+                table[(i, j)] = interaction_columns(array, [i], [j])
+            except InteractionError:
+                table[(i, j)] = None
+    return table

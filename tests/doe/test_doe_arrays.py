@@ -197,3 +197,38 @@ def test_to_dict_shape_of_the_http_contract():
 def test_full_factorial():
     ff = doe.full_factorial([2, 3])
     assert ff.runs == 6 and ff.rows.tolist() == [[1, 1], [1, 2], [1, 3], [2, 1], [2, 2], [2, 3]]
+
+
+MERGED = [
+    "L8(4^1 2^4)",
+    "L16(4^1 2^12)",
+    "L16(4^2 2^9)",
+    "L16(4^3 2^6)",
+    "L16(4^4 2^3)",
+    "L32(2^1 4^9)",
+]
+
+
+@pytest.mark.parametrize("name", MERGED)
+def test_merged_array_interactions_come_from_the_parent(name):
+    oa = doe.get_array(name)
+    table = interaction_table(name)
+    # L32(2^1 4^9) keeps no pair whose interaction has whole columns of its own
+    assert any(v is not None for v in table.values()) == (name != "L32(2^1 4^9)")
+    for (i, j), cols in table.items():
+        if cols is None:
+            continue
+        # dof of the interaction = dof of the columns that carry it
+        assert sum(oa.levels[c - 1] - 1 for c in cols) == (oa.levels[i - 1] - 1) * (
+            oa.levels[j - 1] - 1
+        )
+        pair = oa.rows[:, i - 1] * 10 + oa.rows[:, j - 1]
+        for c in cols:
+            for v in np.unique(pair):
+                assert len(np.unique(oa.rows[pair == v, c - 1])) == 1
+
+
+def test_L8_mixed_interaction_table():
+    table = interaction_table("L8(4^1 2^4)")
+    assert table[(1, 2)] == [3, 4, 5]
+    assert table[(2, 3)] is None  # parent columns 4 x 5 = 1: part of the 4-level column

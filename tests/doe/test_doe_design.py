@@ -138,3 +138,11 @@ def test_symmetry_pruned_search_agrees_with_exhaustive_search(name, levels, pair
         except doe.DesignFitError:
             results.append(False)
     assert results == [possible, possible]
+
+
+def test_interactions_in_merged_arrays():
+    d = doe.make_design([F("A", [1, 2, 3, 4]), F("B", [1, 2])], [("A", "B")], array="L8(4^1 2^4)")
+    assert d.columns == {"A": 1, "B": 2} and d.interaction_columns == {"A×B": [3, 4, 5]}
+    factors = [F("A", [1, 2, 3, 4]), F("B", [1, 2], column=2), F("C", [1, 2], column=3)]
+    with pytest.raises(doe.InteractionError, match="falls on part of its 4-level column 1"):
+        doe.make_design(factors, [("B", "C")], array="L8(4^1 2^4)")
