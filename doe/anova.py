@@ -26,7 +26,6 @@ from dataclasses import dataclass, field
 from typing import TYPE_CHECKING
 
 import numpy as np
-from scipy import stats
 
 from .errors import AnalysisOptionError
 
@@ -185,6 +184,8 @@ def anova(
     on: str = "sn",
 ) -> AnovaResult:
     """ANOVA of ``y`` over the given terms (their SS already computed from all N values)."""
+    from scipy import stats  # here, not at import: scipy.stats costs seconds to load
+
     n = y.size
     total_ss = float(np.sum((y - y.mean()) ** 2))
     total_dof = n - 1

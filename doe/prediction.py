@@ -20,7 +20,6 @@ import math
 from dataclasses import dataclass, field
 
 import numpy as np
-from scipy import stats
 
 
 @dataclass
@@ -91,6 +90,8 @@ def predict(
     fixed_levels: dict[str, int] | None = None,
 ) -> tuple[dict[str, int], float, float, list[str], int, float | None, float | None, float | None]:
     """Best level index per factor and eta_opt, n_eff, terms used and the two half widths."""
+    from scipy import stats  # here, not at import: scipy.stats costs seconds to load
+
     grand = float(y.mean())
     means = {f: np.bincount(c, weights=y, minlength=nlevels[f]) / np.maximum(
         np.bincount(c, minlength=nlevels[f]), 1) for f, c in codes.items()}  # fmt: skip
