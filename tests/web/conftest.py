@@ -233,7 +233,7 @@ def page(open_page):
     assert not problems, "browser console errors:\n" + "\n".join(problems)
 
 
-@pytest.fixture
+@pytest.fixture(scope="session")
 def shoot() -> Callable:
     """shoot(page, name): full-page PNGs at 1280×800 and 390×844."""
     SCREENSHOTS.mkdir(parents=True, exist_ok=True)

@@ -123,6 +123,10 @@ def test_measured_l9_yang_example(page, shoot):
     expect(confirm_row.locator(".ok-text")).to_have_count(1, timeout=15000)
     page.click("a.tab >> text=Results")
     expect(page.locator("#verdict")).to_contain_text(re.compile("inside|outside"), timeout=15000)
+    # the raw observations (both replicates): 18 values, 17 dof in total
+    page.check("input[name=on][value=raw]")
+    expect(page.locator("#anova h2")).to_have_text("ANOVA on raw observations")
+    expect(page.locator("table.anova tr.total-row td").nth(0)).to_have_text("17")
 
 
 def test_paste_parses_commas_and_reports_field_errors(page):

@@ -27,7 +27,7 @@ def _solver_ready() -> str | None:
 
 
 @pytest.fixture(scope="module")
-def simulated_study(open_page, api_json):
+def simulated_study(open_page, api_json, shoot):
     """Create and launch the L4 through the form; wait on the study page until it is done.
 
     Returns (study_id, states seen on the page while waiting, the page's console problems).
@@ -58,6 +58,7 @@ def simulated_study(open_page, api_json):
         page.select_option("#response-characteristic", "smaller_is_better")
         expect(page.locator("#preview-array")).to_have_text("L4", timeout=10000)
         expect(page.locator(".run-table tbody tr")).to_have_count(4)
+        shoot(page, "new-study-simulated")
         page.click("#create-launch")
         page.wait_for_url(re.compile(r"#/studies/\d+"))
         study_id = int(re.search(r"#/studies/(\d+)", page.url).group(1))
@@ -74,12 +75,16 @@ def simulated_study(open_page, api_json):
         runs = page.locator("table.runs tbody tr")
         expect(runs).to_have_count(4)
         seen: set[str] = set()
+        shot = False
         deadline = time.monotonic() + RUN_WAIT_S
         while time.monotonic() < deadline:
             for status in page.locator("table.runs .badge").all_inner_texts():
                 seen.add(status)
             if page.locator("table.runs .badge", has_text="done").count() == 4:
                 break
+            if "running" in seen and not shot:
+                shoot(page, "study-running")
+                shot = True
             if page.locator("table.runs .badge", has_text="failed").count():
                 break
             page.wait_for_timeout(500)

@@ -30,8 +30,16 @@ function cellMeans(runs, fa, fb, values) {
   return sums.map((row) => row.map(([s, n]) => (n ? s / n : null)));
 }
 
+// One number of decimals for a whole table: about five significant digits at its largest value.
+function tableDigits(tables) {
+  const all = Object.values(tables).flatMap((t) => t.means || []).filter(Number.isFinite);
+  const big = Math.max(1e-12, ...all.map(Math.abs));
+  return Math.max(0, Math.min(4, 4 - Math.floor(Math.log10(big))));
+}
+
 function responseTable(kind, factors, tables, unit) {
   const maxLevels = Math.max(...factors.map((f) => f.levels.length));
+  const digits = kind === "sn" ? 2 : tableDigits(tables);
   const rows = [];
   for (let l = 0; l < maxLevels; l++) {
     rows.push(
@@ -42,13 +50,13 @@ function responseTable(kind, factors, tables, unit) {
           const t = tables[f.name] || {};
           const m = t.means?.[l];
           const best = kind === "sn" && Number.isFinite(m) && m === Math.max(...(t.means || []).filter(Number.isFinite));
-          return h("td.num", { class: best ? "best" : "", title: f.levels[l] !== undefined ? `${f.name} = ${sig(f.levels[l])}${f.unit ? ` ${f.unit}` : ""}` : "" }, m === undefined ? "" : kind === "sn" ? num(m, 2) : sig(m, 6));
+          return h("td.num", { class: best ? "best" : "", title: f.levels[l] !== undefined ? `${f.name} = ${sig(f.levels[l])}${f.unit ? ` ${f.unit}` : ""}` : "" }, m === undefined ? "" : num(m, digits));
         }),
       ),
     );
   }
   const foot = [
-    h("tr", h("th", { scope: "row" }, "Delta"), factors.map((f) => h("td.num", kind === "sn" ? num(tables[f.name]?.delta, 2) : sig(tables[f.name]?.delta, 5)))),
+    h("tr", h("th", { scope: "row" }, "Delta"), factors.map((f) => h("td.num", num(tables[f.name]?.delta, digits)))),
     h("tr", h("th", { scope: "row" }, "Rank"), factors.map((f) => h("td.num.rank", String(tables[f.name]?.rank ?? "—")))),
   ];
   return table(["", ...factors.map((f) => f.name)], rows, {
@@ -275,6 +283,7 @@ export function renderResults(root, initialStudy, reload) {
     const grandSn = sn.length ? sn.reduce((a, b) => a + b, 0) / sn.length : null;
     const grandMean = means.length ? means.reduce((a, b) => a + (b ?? 0), 0) / means.length : null;
 
+    const meanDigits = tableDigits({ runs: { means } });
     const perRun = table(
       ["Run", ...factors.map((f) => `${f.name}${f.unit ? ` (${f.unit})` : ""}`), "Observations", "Mean", "S/N (dB)"],
       runs.map((r, k) =>
@@ -284,7 +293,7 @@ export function renderResults(root, initialStudy, reload) {
           h("th", { scope: "row" }, String(r.number)),
           factors.map((f) => h("td.num", sig(r.levels?.[f.name]))),
           h("td.num", (r.observations || []).map((o) => sig(o.value, 5)).join(", ")),
-          h("td.num", sig(means[k], 5)),
+          h("td.num", num(means[k], meanDigits)),
           h("td.num.sn", num(sn[k], 2)),
         ),
       ),
