@@ -5,7 +5,7 @@ from __future__ import annotations
 from typing import Any
 
 from kombu import Connection
-from sqlalchemy import text
+from sqlalchemy import create_engine, text
 from sqlalchemy.engine import Engine
 
 import api
@@ -30,8 +30,17 @@ def database(engine: Engine) -> dict[str, Any]:
 
 def broker(url: str) -> dict[str, Any]:
     try:
-        with Connection(url, connect_timeout=3) as conn:
-            conn.ensure_connection(max_retries=1, timeout=3)
+        if url.startswith("sqla+"):
+            # kombu's SQLAlchemy transport "connects" without touching its database: ask it
+            engine = create_engine(url.removeprefix("sqla+"))
+            try:
+                with engine.connect() as conn:
+                    conn.execute(text("SELECT 1"))
+            finally:
+                engine.dispose()
+        else:
+            with Connection(url, connect_timeout=3) as conn:
+                conn.ensure_connection(max_retries=1, timeout=3)
         return {"ok": True, "url": _redact(url)}
     except Exception as exc:
         return {"ok": False, "url": _redact(url), "error": str(exc)[:300]}

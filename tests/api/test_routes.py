@@ -22,12 +22,15 @@ def test_health_reports_database_and_broker(client):
         assert body["broker"]["ok"] is True
 
 
-def test_health_says_when_the_broker_is_down(sqlite_url, make_settings):
+@pytest.mark.parametrize(
+    "broker_url", ["redis://127.0.0.1:1/0", "sqla+sqlite:////nonexistent/kerf/broker.sqlite"]
+)
+def test_health_says_when_the_broker_is_down(sqlite_url, make_settings, broker_url):
     from fastapi.testclient import TestClient
 
     from api.main import create_app
 
-    settings = make_settings(sqlite_url, broker_url="redis://127.0.0.1:1/0")
+    settings = make_settings(sqlite_url, broker_url=broker_url)
     with TestClient(create_app(settings)) as client:
         response = client.get("/health")
     assert response.status_code == 503
