@@ -97,6 +97,38 @@ class Analysis:
             }
         )
 
+    def confirm(self, runs: list[list[float]]) -> dict:
+        """The additivity check: do r confirmation runs at the optimum fall inside the interval?
+
+        Each run's observations give one S/N (or, for ``on="raw"``, one mean); their mean is held
+        against eta_opt +- the confirmation half width for r runs (Phadke 1989, Sect. 3.6).
+        """
+        opt = self.optimum
+        out = {"levels": None if opt is None else dict(opt.levels),
+               "predicted": None if opt is None else opt.predicted, "quantity": self.on,
+               "observed": None, "runs": 0, "interval": None, "verdict": "pending"}  # fmt: skip
+        runs = [r for r in (runs or []) if r is not None and len(r)]
+        if opt is None or not runs:
+            return json_safe(out)
+        values = []
+        for k, r in enumerate(runs, 1):
+            y = clean_values(r, f"confirmation[run {k}]")
+            if self.on == "sn":
+                values.append(sn_ratio(y, self.characteristic, f"confirmation[run {k}]"))
+            else:
+                values.extend(y.tolist())
+        observed = float(np.mean(values))
+        width = opt.confirmation_half_width(len(values) if self.on == "raw" else len(runs))
+        out.update(observed=observed, runs=len(runs))
+        if width is None:
+            out["verdict"] = None
+            out["note"] = "no error variance: the confirmation interval is undefined"
+        else:
+            lo, hi = opt.predicted - width, opt.predicted + width
+            out["interval"] = [lo, hi]
+            out["verdict"] = "inside" if lo <= observed <= hi else "outside"
+        return json_safe(out)
+
     def to_frame(self) -> pd.DataFrame:
         """One row per run: its levels, S/N, mean, s and ln s."""
         frame = self.design.to_frame()
@@ -280,4 +312,4 @@ def _optimum(design, characteristic, on, y, codes, nlevels, kept, pairs, dof, ta
             tables["mean"].factors[t].means[best[t]] - grand for t in terms if t in nlevels))  # fmt: skip
     return Optimum(levels, {f: best[f] + 1 for f in nlevels}, eta, "sn" if on == "sn" else "mean",
                    n_eff, terms, dof_used, float(alpha), ci, confirmation_runs, cc, fcrit,
-                   response)  # fmt: skip
+                   response, error_ms=table.error_ms)  # fmt: skip

@@ -40,6 +40,13 @@ class Optimum:
     f_critical: float | None
     predicted_response: dict | None = None
     notes: list[str] = field(default_factory=list)
+    error_ms: float | None = None
+
+    def confirmation_half_width(self, runs: int) -> float | None:
+        """+- sqrt(F(alpha; 1, nu_e) V_e (1/n_eff + 1/r)) for the mean of r confirmation runs."""
+        if self.f_critical is None or not self.error_ms:
+            return None
+        return math.sqrt(self.f_critical * self.error_ms * (1 / self.n_eff + 1 / runs))
 
     def to_dict(self) -> dict:
         ci, cc = self.ci_half_width, self.confirmation_ci_half_width

@@ -114,3 +114,17 @@ def test_auto_pooling_rules_are_named(design):
     f2 = doe.analyze(design, OBS, characteristic="larger_is_better", pool="auto", auto_rule="f<2")
     assert f2.anova.pooled == ["D"] and "F < 2" in f2.anova.pooling_rule
     assert f2.optimum.predicted == pytest.approx(27.3350, abs=5e-5)
+
+
+def test_confirmation_runs_against_the_interval(pooled):
+    # eta 27.3350 +- 4.4586 for one run; a run with S/N ~ 27.3 is inside, one at ~ 20 dB outside
+    inside = pooled.confirm([[22.0, 24.0]])
+    assert inside["verdict"] == "inside" and inside["runs"] == 1
+    assert inside["observed"] == pytest.approx(doe.sn_ratio([22.0, 24.0], "larger_is_better"))
+    assert inside["interval"] == pytest.approx([27.3350 - 4.4586, 27.3350 + 4.4586], abs=1e-4)
+    assert pooled.confirm([[9.0, 11.0]])["verdict"] == "outside"
+    two = pooled.confirm([[22.0, 24.0], [23.0, 25.0]])
+    half = math.sqrt(pooled.optimum.f_critical * 0.6040187 * (7 / 9 + 1 / 2))
+    assert two["interval"][1] - 27.3350 == pytest.approx(half, abs=1e-4)
+    assert pooled.confirm([])["verdict"] == "pending"
+    json.dumps(two, allow_nan=False)
