@@ -17,11 +17,16 @@ from db.models import Observation, Run, RunResult
 from db.session import session_scope
 from db.settings import Settings
 
-# A scene that runs in seconds: 4 particles across the chip, a 0.1 mm cut (288 particles).
-# Fast cutting speeds keep the step count small (steps ~ length (c + v) / (v CFL h)).
+# A scene that runs in seconds: 4 particles across a 0.2 mm chip, a 0.05 mm cut (~250
+# particles). Fast cutting speeds keep the step count small (steps ~ length (c + v) / (v CFL h)).
 TINY_SCENE: dict[str, Any] = {
     "resolution": {"particles_per_chip": 4},
-    "cut": {"length_mm": 0.1},
+    "cut": {"length_mm": 0.05, "uncut_chip_thickness_mm": 0.2},
+}
+# Twice the cut: long enough to catch a run mid-way (kill, cancel).
+LONGER_SCENE: dict[str, Any] = {
+    "resolution": {"particles_per_chip": 4},
+    "cut": {"length_mm": 0.1, "uncut_chip_thickness_mm": 0.2},
 }
 
 L4_REQUEST: dict[str, Any] = {
@@ -32,7 +37,7 @@ L4_REQUEST: dict[str, Any] = {
     "factors": [
         {"name": "A", "parameter": "tool.rake_deg", "unit": "deg", "levels": [0.0, 10.0]},
         {"name": "B", "parameter": "friction", "unit": "", "levels": [0.2, 0.4]},
-        {"name": "C", "parameter": "cut.speed_m_min", "unit": "m/min", "levels": [300.0, 600.0]},
+        {"name": "C", "parameter": "cut.speed_m_min", "unit": "m/min", "levels": [2000.0, 3000.0]},
     ],
     "response": {"output": "forces.fc_n_per_mm", "characteristic": "smaller_is_better"},
     "scene": TINY_SCENE,

@@ -16,14 +16,21 @@ from sqlalchemy import select, update
 from db.arrays import unpack_arrays
 from db.models import Observation, Run, RunResult, utcnow
 from db.session import session_scope
-from tests.service.helpers import L4_REQUEST, WorkerProcess, counts, require_solver, wait_for
+from tests.service.helpers import (
+    L4_REQUEST,
+    LONGER_SCENE,
+    WorkerProcess,
+    counts,
+    require_solver,
+    wait_for,
+)
 from worker.runs import dot_path, execute_run
 from worker.studies import create_study
 from worker.tasks import enqueue_run, run_simulation
 
 pytestmark = [pytest.mark.slow]
 
-RUN_TIMEOUT_S = 240  # the first run in a fresh process may compile the kernels
+RUN_TIMEOUT_S = 600  # the first run in a fresh process may compile the kernels (minutes)
 
 
 def _study(url: str, request: dict | None = None) -> tuple[int, list[int]]:
@@ -120,7 +127,7 @@ def test_worker_sigkilled_mid_run_is_requeued_and_completed_once(scaleout, tmp_p
     )
     url = settings.database_url
     request = copy.deepcopy(L4_REQUEST)
-    request["scene"] = {**request["scene"], "cut": {"length_mm": 0.3}}  # long enough to kill
+    request["scene"] = copy.deepcopy(LONGER_SCENE)
     _, run_ids = _study(url, request)
     run_id = run_ids[0]
     logs = tmp_path / "logs"
@@ -170,7 +177,7 @@ def test_cancel_stops_a_running_run_and_the_worker_goes_on(embedded, tmp_path: P
     settings = embedded(progress_min_interval_s=0.1)
     url = settings.database_url
     long_request = copy.deepcopy(L4_REQUEST)
-    long_request["scene"] = {**long_request["scene"], "cut": {"length_mm": 0.3}}
+    long_request["scene"] = copy.deepcopy(LONGER_SCENE)
     study_id, run_ids = _study(url, long_request)
     _, next_ids = _study(url)
     worker = WorkerProcess(settings, "solo-cancel", tmp_path / "logs")

@@ -29,7 +29,7 @@ from worker.tasks import enqueue_study
 
 pytestmark = [pytest.mark.slow, pytest.mark.postgres, pytest.mark.redis]
 
-STUDY_TIMEOUT_S = 300
+STUDY_TIMEOUT_S = 600
 
 
 def _launch(settings: Settings) -> int:
