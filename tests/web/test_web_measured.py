@@ -69,7 +69,7 @@ def test_measured_l9_yang_example(page, shoot):
     page.click("#create")
     page.wait_for_url(re.compile(r"#/studies/\d+"))
     # a measured study without data opens on its grid
-    grid = page.locator("table.grid")
+    grid = page.locator("table.obs-grid")
     expect(grid.locator("tbody tr")).to_have_count(9)
     block = "\n".join(f"{a}\t{b}" for a, b in YANG) + "\n"
     page.evaluate(PASTE, block)
@@ -115,7 +115,9 @@ def test_measured_l9_yang_example(page, shoot):
     page.click("#confirm")
     expect(page.locator("#verdict")).to_contain_text("pending", timeout=15000)
     page.click("a.tab >> text=Measured data")
-    confirm_row = page.locator("table.grid tbody tr", has=page.locator(".tag", has_text="confirm"))
+    confirm_row = page.locator(
+        "table.obs-grid tbody tr", has=page.locator(".tag", has_text="confirm")
+    )
     expect(confirm_row).to_have_count(1)
     confirm_row.locator("input.cell").nth(0).fill("21.0")
     confirm_row.locator("input.cell").nth(1).fill("25.5")
@@ -136,7 +138,7 @@ def test_paste_parses_commas_and_reports_field_errors(page):
     expect(page.locator("#preview-array")).to_have_text("L9", timeout=10000)
     page.click("#create")
     page.wait_for_url(re.compile(r"#/studies/\d+"))
-    expect(page.locator("table.grid tbody tr")).to_have_count(9)
+    expect(page.locator("table.obs-grid tbody tr")).to_have_count(9)
     page.evaluate(PASTE, "1.5, 2.5\r\n3,4\r\n")
     expect(page.locator('input.cell[data-row="1"][data-rep="1"]')).to_have_value("4")
     page.locator('input.cell[data-row="2"][data-rep="0"]').fill("abc")

@@ -128,7 +128,7 @@ def test_interaction_is_assigned_and_plotted(page):
     expect(page.locator(".preview")).to_contain_text("A×B → 3")
     page.click("#create")
     page.wait_for_url(re.compile(r"#/studies/\d+"))
-    expect(page.locator("table.grid tbody tr")).to_have_count(8)
+    expect(page.locator("table.obs-grid tbody tr")).to_have_count(8)
     page.evaluate(
         """(text) => {
           const cell = document.querySelector('input.cell[data-row="0"][data-rep="0"]');

@@ -184,12 +184,21 @@ export function table(head, rows, opts = {}) {
   const tbody = h("tbody", rows);
   // Right-align the heading of a column whose cells are numbers.
   const first = tbody.rows[0];
+  const heads = [...thead.rows[0].cells];
   if (first) {
-    [...thead.rows[0].cells].forEach((th, i) => {
+    heads.forEach((th, i) => {
       if (first.cells[i]?.classList.contains("num")) th.classList.add("num");
     });
   }
-  const t = h("table", { class: opts.class || "" }, opts.caption ? h("caption", opts.caption) : null, thead, tbody);
+  // opts.stack: on a phone each row becomes a card whose cells carry their column's name
+  if (opts.stack) {
+    for (const row of tbody.rows) {
+      [...row.cells].forEach((cell, i) => {
+        if (i > 0 && heads[i] && !cell.dataset.label) cell.dataset.label = heads[i].textContent;
+      });
+    }
+  }
+  const t = h("table", { class: `${opts.class || ""}${opts.stack ? " stack" : ""}` }, opts.caption ? h("caption", opts.caption) : null, thead, tbody);
   if (opts.foot) t.append(h("tfoot", opts.foot));
   return h("div.table-wrap", t);
 }

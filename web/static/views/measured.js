@@ -51,7 +51,7 @@ export function measuredGrid(study, reload) {
       "tr",
       { dataset: { run: String(r.number) } },
       h("th", { scope: "row" }, String(r.number), isConfirmation(r) ? h("span.tag", "confirm") : null),
-      factors.map((f) => h("td.num", `${sig(r.levels?.[f.name])}${f.unit ? `\u00a0${f.unit}` : ""}`)),
+      factors.map((f) => h("td.num", sig(r.levels?.[f.name]))),
       inputs,
       rowStatus[i],
     );
@@ -152,14 +152,14 @@ export function measuredGrid(study, reload) {
     h(
       "div.table-wrap",
       h(
-        "table.grid",
+        "table.obs-grid",
         h(
           "thead",
           h(
             "tr",
             h("th", { scope: "col" }, "Run"),
-            factors.map((f) => h("th", { scope: "col" }, `${f.name}${f.unit ? ` (${f.unit})` : ""}`)),
-            Array.from({ length: reps }, (_, k) => h("th", { scope: "col" }, `y${k + 1}`)),
+            factors.map((f) => h("th.num", { scope: "col" }, `${f.name}${f.unit ? ` (${f.unit})` : ""}`)),
+            Array.from({ length: reps }, (_, k) => h("th.num", { scope: "col" }, `y${k + 1}`)),
             h("th", { scope: "col" }, ""),
           ),
         ),

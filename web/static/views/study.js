@@ -13,13 +13,12 @@ const TABS = [
   ["results", "Results"],
 ];
 
-function levelCell(value, unit) {
-  return h("td.num", `${sig(value)}${unit ? `\u00a0${unit}` : ""}`);
+function levelCell(value) {
+  return h("td.num", sig(value));
 }
 
 function runsTable(study) {
   const factors = factorList(study);
-  const units = Object.fromEntries(factors.map((f) => [f.name, f.unit]));
   const simulated = study.mode === "simulated";
   const rows = everyRun(study).map((r) => {
     const obs = (r.observations || []).slice().sort((a, b) => (a.replicate ?? 0) - (b.replicate ?? 0));
@@ -28,7 +27,7 @@ function runsTable(study) {
       "tr",
       { dataset: { run: String(r.number) }, class: isConfirmation(r) ? "confirmation" : "" },
       h("td", detail ? h("a", { href: `#/runs/${encodeURIComponent(r.id)}` }, String(r.number)) : String(r.number), isConfirmation(r) ? h("span.small.muted", " confirm") : null),
-      factors.map((f) => levelCell(r.levels?.[f.name], units[f.name])),
+      factors.map((f) => levelCell(r.levels?.[f.name])),
       h("td", badge(r.status), r.diagnosis ? h("div.small.error-text", r.diagnosis.message || r.diagnosis.check || JSON.stringify(r.diagnosis)) : null),
       h("td.progress-cell", progressBar(r.progress, r.status)),
       h("td.nowrap", ACTIVE.has(r.status) ? duration(r.eta_s) : "—"),
@@ -39,7 +38,7 @@ function runsTable(study) {
   return table(
     ["Run", ...factors.map((f) => `${f.name}${f.unit ? ` (${f.unit})` : ""}`), "Status", "Progress", "ETA", "Observations", "S/N (dB)"],
     rows,
-    { class: "runs" },
+    { class: "runs", stack: true },
   );
 }
 
@@ -48,7 +47,8 @@ function summary(study) {
   const done = runs.filter((r) => r.status === "done").length;
   const failed = runs.filter((r) => r.status === "failed").length;
   const active = runs.filter((r) => ACTIVE.has(r.status)).length;
-  const eta = Math.max(0, ...runs.filter((r) => ACTIVE.has(r.status)).map((r) => Number(r.eta_s) || 0));
+  const etas = runs.filter((r) => ACTIVE.has(r.status) && typeof r.eta_s === "number").map((r) => r.eta_s);
+  const eta = etas.length ? Math.max(...etas) : null;
   return { done, failed, active, total: runs.length, eta };
 }
 
@@ -117,7 +117,7 @@ export function renderStudy(root, id, tab) {
         ? h(
             "div.live-row",
             progressBar(s.total ? (s.done / s.total) * 100 : 0, s.done === s.total ? "done" : s.active ? "running" : "pending"),
-            h("span", `${s.done} of ${s.total} runs done`, s.failed ? `, ${s.failed} failed` : "", s.active ? ` · ${s.active} active · ETA ${duration(s.eta)}` : ""),
+            h("span", `${s.done} of ${s.total} runs done`, s.failed ? `, ${s.failed} failed` : "", s.active ? ` · ${s.active} queued or running${s.eta !== null ? ` · running run ETA ${duration(s.eta)}` : ""}` : ""),
           )
         : null,
     );
