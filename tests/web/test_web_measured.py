@@ -10,7 +10,10 @@ from __future__ import annotations
 
 import re
 
+import pytest
 from playwright.sync_api import expect
+
+pytestmark = pytest.mark.browser
 
 # taguchi.md §6: runs 1..9, noise levels N1, N2
 YANG = [

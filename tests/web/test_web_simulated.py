@@ -1,7 +1,8 @@
-"""A small simulated study through the dashboard: an L4 of two 2-level factors on a tiny draft
-scene (4 particles per chip, a 0.15 mm cut of 0.2 mm chip thickness at 2400/3000 m/min), created and launched with the form; the page
-follows the runs live until they finish; a finished run's detail page shows the force plot
-with its steady window, the surface profile, the snapshot and the health table.
+"""A small simulated study through the dashboard: an L4 of two 2-level factors on a tiny,
+coarse scene (4 particles per chip, a 0.15 mm cut of 0.2 mm chip thickness, 2400/3000 m/min),
+created and launched with the form; the page follows the runs live until they finish; a
+finished run's detail page shows the force plot with its steady window, the surface profile,
+the snapshot and the health table.
 """
 
 from __future__ import annotations
@@ -12,6 +13,8 @@ import time
 
 import pytest
 from playwright.sync_api import expect
+
+pytestmark = [pytest.mark.browser, pytest.mark.slow]
 
 RUN_WAIT_S = 240  # four tiny runs in one worker, the first one compiling the kernels
 
