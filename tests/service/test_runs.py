@@ -1,4 +1,6 @@
-"""Runs as tasks: idempotent store, two runs in one solo worker, a worker SIGKILLed mid-run.
+"""Runs as tasks: idempotent store, a worker SIGKILLed mid-run, cancellation.
+
+(Several runs in a row in one ``--pool solo`` worker: ``test_study_end_to_end``.)
 
 Real solver runs on a tiny draft scene, real ``celery worker --pool solo`` subprocesses, real
 PostgreSQL + Redis (and the embedded SQLite stack). Timing is shortened with settings only.
@@ -26,7 +28,7 @@ from tests.service.helpers import (
 )
 from worker.runs import dot_path, execute_run
 from worker.studies import create_study
-from worker.tasks import enqueue_run, run_simulation
+from worker.tasks import enqueue_run
 
 pytestmark = [pytest.mark.slow]
 
@@ -80,39 +82,6 @@ def test_same_task_twice_stores_one_result(stack) -> None:
     with session_scope(url) as s:
         value = s.scalars(select(Observation.value).where(Observation.run_id == run_id)).one()
     assert value == pytest.approx(first_value, rel=1e-9)  # the same deterministic result
-
-
-def test_two_runs_in_a_row_in_one_solo_worker(embedded, tmp_path: Path) -> None:
-    """One ``--pool solo`` process runs the solver twice (Numba threads, no fork between),
-    and the duplicate message of the first run is dropped by the claim."""
-    require_solver()
-    settings = embedded(progress_min_interval_s=0.2)
-    url = settings.database_url
-    _, run_ids = _study(url)
-    first, second = run_ids[:2]
-    assert enqueue_run(first)
-    run_simulation.apply_async(args=(first, None))  # the same run delivered twice
-    assert enqueue_run(second)
-    worker = WorkerProcess(settings, "solo-1", tmp_path / "logs")
-    try:
-        wait_for(
-            lambda: _run(url, first).status == "done" and _run(url, second).status == "done",
-            RUN_TIMEOUT_S,
-            what="two runs done in one worker",
-            logs=worker.log_tail,
-        )
-        assert worker.alive()
-        # the duplicate message has been taken too (and refused by the claim)
-        wait_for(lambda: "skipped" in worker.log_tail(20000), 30, what="the duplicate dropped")
-    finally:
-        worker.stop()
-    assert counts(url, first) == (1, 1) and counts(url, second) == (1, 1)
-    with session_scope(url) as s:
-        holders = s.scalars(
-            select(RunResult.worker_id).where(RunResult.run_id.in_([first, second]))
-        ).all()
-    pids = {h.split(":")[1] for h in holders}
-    assert pids == {str(worker.pid)}, holders
 
 
 def test_worker_sigkilled_mid_run_is_requeued_and_completed_once(scaleout, tmp_path) -> None:

@@ -1,6 +1,7 @@
 """A simulated L4 study end to end, scale-out (two workers, PostgreSQL + Redis) and embedded
 (the supervisor ``kerf serve`` runs, SQLite + the SQLAlchemy broker): the same observations to
-1e-9 relative, the same analysis."""
+1e-9 relative, the same analysis. The embedded half is also the "several runs in a row in one
+``--pool solo`` worker" check, with a duplicate delivery."""
 
 from __future__ import annotations
 
@@ -9,15 +10,17 @@ import math
 from pathlib import Path
 
 import pytest
+from sqlalchemy import select
 
 import doe
-from db.models import Study
+from db.models import Run, RunResult, Study
 from db.session import session_scope
 from db.settings import Settings
 from tests.service.helpers import (
     L4_REQUEST,
     WorkerProcess,
     all_final,
+    counts,
     require_solver,
     run_states,
     simulated_values,
@@ -25,7 +28,7 @@ from tests.service.helpers import (
 )
 from worker.embedded import Supervisor
 from worker.studies import create_study, study_design, study_observations, study_summary
-from worker.tasks import enqueue_study
+from worker.tasks import enqueue_study, run_simulation
 
 pytestmark = [pytest.mark.slow, pytest.mark.postgres, pytest.mark.redis]
 
@@ -37,6 +40,11 @@ def _launch(settings: Settings) -> int:
         study_id = create_study(s, copy.deepcopy(L4_REQUEST), settings=settings).id
     assert enqueue_study(study_id) == 4
     return study_id
+
+
+def _run_ids(settings: Settings, study_id: int) -> list[int]:
+    with session_scope(settings.database_url) as s:
+        return list(s.scalars(select(Run.id).where(Run.study_id == study_id).order_by(Run.number)))
 
 
 def _finish(settings: Settings, study_id: int, logs) -> dict:
@@ -84,22 +92,31 @@ def test_l4_study_scaleout_and_embedded_agree(scaleout, embedded, tmp_path: Path
         for w in workers:
             w.stop()
 
-    # --- embedded default: the supervisor of `kerf serve` on SQLite + the SQLAlchemy broker
+    # --- embedded default: the supervisor of `kerf serve` on SQLite + the SQLAlchemy broker,
+    # one solo worker: the four runs in a row in one process (Numba threads, never a fork),
+    # and run 1's message delivered twice
     lite = embedded(maintenance_seconds=2)
     lite_study = _launch(lite)
-    supervisor = Supervisor(lite, workers=1, log_dir=tmp_path / "embedded-logs").start()
+    run_ids = _run_ids(lite, lite_study)
+    run_simulation.apply_async(args=(run_ids[0], None))
+    embedded_logs = tmp_path / "embedded-logs"
+
+    def read_logs() -> str:
+        return "\n".join(p.read_text(errors="replace") for p in embedded_logs.glob("*.log"))
+
+    supervisor = Supervisor(lite, workers=1, log_dir=embedded_logs).start()
     try:
-        local = _finish(
-            lite,
-            lite_study,
-            lambda: "\n".join(
-                p.read_text(errors="replace")[-3000:]
-                for p in (tmp_path / "embedded-logs").glob("*.log")
-            ),
-        )
+        local = _finish(lite, lite_study, lambda: read_logs()[-6000:])
+        wait_for(lambda: "'skipped'" in read_logs(), 60, what="the duplicate message dropped")
+        solver_pids = [pid for pid in supervisor.pids]
     finally:
         supervisor.stop()
     assert supervisor.pids == []
+    assert [counts(lite.database_url, r) for r in run_ids] == [(1, 1)] * 4
+    with session_scope(lite.database_url) as s:
+        holders = s.scalars(select(RunResult.worker_id).where(RunResult.run_id.in_(run_ids)))
+        pids = {int(h.split(":")[1]) for h in holders}
+    assert len(pids) == 1 and pids <= set(solver_pids)
 
     assert sorted(scaled["values"]) == [1, 2, 3, 4]
     for number, values in scaled["values"].items():
