@@ -1,9 +1,9 @@
 """N time steps in one compiled call (physics.md §7): the step loop with no Python in it.
 
 The driver calls `run_chunk` about a hundred times per cut (≈ 1 % of the cut each) and does its
-checks, progress and particle reordering in between. Per step: bin the particles, gather the
-neighbours with the gradient pass, force pass, contact + update, MLS density
-re-initialisation every `O_REINIT` steps, tool motion, new Δt. Every step writes one row of the force/time buffers.
+checks, progress and particle reordering in between. Per step (step.py): bin the particles,
+gather the neighbours with the gradient pass, constitutive update, force pass, contact +
+motion, MLS density re-initialisation every `O_REINIT` steps, tool motion, new Δt. Every step writes one row of the force/time buffers.
 """
 
 from numba import njit
@@ -11,6 +11,7 @@ from numba import njit
 from solver import contact as ct
 from solver import step as st
 from solver import tool as tl
+from solver.constitutive import constitutive_pass
 from solver.density_reinit import reinitialise_density
 from solver.neighbours import bin_particles
 from solver.timestep import stable_dt
@@ -85,9 +86,10 @@ def run_chunk(
         )
         if most > nbr.shape[1]:
             return s, NEIGHBOUR_OVERFLOW
+        w_plastic = constitutive_pass(state, work, temp, dmg, mat, opts, dt)
         st.force_pass(state, work, temp, nbr, nnb, nb_dwr, nb_w, mat, opts)
-        v_max, w_plastic, w_viscous, fx, fy, w_tool, w_friction, w_normal = st.update_pass(
-            state, work, temp, dmg, mat, opts, tool, penetration, dt
+        v_max, w_viscous, fx, fy, w_tool, w_friction, w_normal = st.motion_pass(
+            state, work, temp, opts, tool, penetration, mat, dt
         )
         ledger[ct.L_TOOL_WORK] += w_tool
         ledger[ct.L_FRICTION] += w_friction

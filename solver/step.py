@@ -1,18 +1,21 @@
 """The fused per-step kernels of the updated-Lagrangian SPH solid scheme (physics.md §2, §3, §7).
 
-One step (one derivative evaluation, symplectic Euler: v first, then x with the new v):
-1. bin the particles and gather one neighbour list (neighbours.py), reused by every pass;
-2. `gradient_pass`: kernel-corrected velocity gradient (Bonet & Lok, CMAME 180 (1999) 97;
-   physics.md §2), the free-surface flag, the pressure (eos.py) and the Gray 2001 artificial
-   stress R (only when switched on);
-3. `force_pass`: symmetric momentum equation (Gray, Monaghan & Swift 2001, eq. 3)
+One step is one derivative evaluation, ordered as symplectic Euler for the pair
+(stress, velocity): the stress is advanced with the current velocity gradient, the velocity
+with the new stress, the positions with the new velocity. (Advancing v and S both from the
+old state is forward Euler for the elastic oscillator and grows without bound.)
+1. bin the particles (neighbours.py);
+2. `gradient_pass`: gather one neighbour list, reused by every pass, and the kernel-corrected
+   velocity gradient (Bonet & Lok, CMAME 180 (1999) 97; physics.md §2), free-surface flag;
+3. `constitutive.constitutive_pass`: continuity, Jaumann rate, radial return, heat source,
+   damage, then p (EOS) and the artificial stress R of the new state;
+4. `force_pass`: symmetric momentum equation (Gray, Monaghan & Swift 2001, eq. 3)
    dv_i/dt = Σ_j m_j (σ_i/ρ_i² + σ_j/ρ_j² − Π_ij I + f_ijⁿ (R_i + R_j)) · ∇_i W_ij,
    the energy equation in the matching pairwise form
    de_i/dt = ½ Σ_j m_j (v_j − v_i) · (σ_i/ρ_i² + σ_j/ρ_j² − Π_ij I + f_ijⁿ(R_i + R_j)) · ∇_i W_ij,
    (so that kinetic + internal energy changes only by the work of the contact forces),
    XSPH and Brookshaw conduction;
-4. `update_pass`: tool contact (contact.py), v, x, continuity dρ/dt = −ρ tr(∇v), Jaumann stress rate, radial return,
-   temperature, damage.
+5. `motion_pass`: tool contact (contact.py), v, x, e, conduction and friction heat.
 Fixed particles (state[FIXED] = 1) keep their prescribed velocity but otherwise take part.
 """
 
@@ -22,21 +25,15 @@ from numba import njit, prange
 
 from solver import fields as f
 from solver import material_params as mp
-from solver.artificial_stress import artificial_stress
 from solver.artificial_viscosity import monaghan_pi
 from solver.contact import contact_force
-from solver.damage import failure_strain
-from solver.eos import pressure
-from solver.jaumann import deviatoric_stress_rate
 from solver.kernel import dw_dr_over_r, w
 from solver.neighbours import G_NX, G_NY
-from solver.plasticity import plastic_increment, von_mises
 from solver.thermal import (
     FRICTION_HEAT_TO_WORKPIECE,
     THERMAL_CONDUCTION,
     THERMAL_OFF,
     brookshaw_pair,
-    plastic_heating_rate,
 )
 from solver.tool import T_VX, T_VY
 from solver.xsph import xsph_pair
@@ -65,7 +62,7 @@ O_SIZE = 18
 # Correction-matrix eigenvalue below which a particle counts as free surface (interior ≈ 1,
 # a flat free surface ≈ 0.5), and the floor the matrix is lifted to before inversion.
 FREE_SURFACE_LAMBDA = 0.75
-CORRECTION_LAMBDA_FLOOR = 0.25
+CORRECTION_LAMBDA_FLOOR = 0.1
 AS_EXPONENT = 4
 
 
@@ -87,15 +84,12 @@ def gradient_pass(
 ):
     """Gather the neighbour list and, in the same sweep, the velocity gradient
     (∇v)_i = [Σ_j V_j (v_j − v_i) ⊗ ∇_i W_ij] L_i, L_i = [Σ_j V_j (x_j − x_i) ⊗ ∇_i W_ij]⁻¹
-    (lifted to eigenvalues ≥ CORRECTION_LAMBDA_FLOOR where near-singular); then p_i (EOS) and
-    the artificial stress R_i. Keeps (1/r)∂W/∂r and W of every pair for the force pass.
+    (lifted to eigenvalues ≥ CORRECTION_LAMBDA_FLOOR where near-singular). Keeps (1/r)∂W/∂r and W of every pair for the force pass.
     Particles must be binned first (neighbours.bin_particles). Returns the largest neighbour
     count met (above nbr.shape[1]: the list overflowed and was cut)."""
     n = state.shape[1]
     h = opts[O_H]
     correct = opts[O_KERNEL_CORRECTION] != 0.0
-    eps_as = opts[O_ART_STRESS]
-    damage_on = opts[O_DAMAGE] != 0.0
     nx = int(grid[G_NX])
     ny = int(grid[G_NY])
     k_max = nbr.shape[1]
@@ -170,17 +164,6 @@ def gradient_pass(
             work[f.GXY, i] = g01
             work[f.GYX, i] = g10
             work[f.GYY, i] = g11
-        p = pressure(state[f.RHO, i], state[f.E_INT, i], mat)
-        if damage_on and dmg[i] >= 1.0 and p < 0.0:
-            p = 0.0  # a failed particle carries no tension
-        state[f.P, i] = p
-        if eps_as > 0.0:
-            rxx, ryy, rxy = artificial_stress(
-                state[f.SXX, i] - p, state[f.SYY, i] - p, state[f.SXY, i], state[f.RHO, i], eps_as
-            )
-            work[f.RXX, i] = rxx
-            work[f.RYY, i] = ryy
-            work[f.RXY, i] = rxy
     return most
 
 
@@ -267,24 +250,21 @@ def force_pass(state, work, temp, nbr, nnb, nb_dwr, nb_w, mat, opts):
 
 
 @njit(cache=True, fastmath=False, parallel=True)
-def update_pass(state, work, temp, dmg, mat, opts, tool, penetration, dt):
-    """Tool contact (contact.py) and the advance of every particle by dt.
+def motion_pass(state, work, temp, opts, tool, penetration, mat, dt):
+    """Tool contact (contact.py), then v ← v + Δt a, x ← x + Δt (v + XSPH), e ← e + Δt de/dt and
+    the conduction / friction part of T.
 
-    Returns (|v|max, plastic work, viscous work, ΣF_x, ΣF_y on the particles, tool work,
-    friction work, normal-contact work on the relative motion), energies in J per metre of
-    this step. `penetration[i]` keeps the deepest penetration −d of each particle (m)."""
+    Returns (|v|max, viscous work, ΣF_x, ΣF_y on the particles, tool work, friction work,
+    normal-contact work on the relative motion), energies in J per metre of this step.
+    `penetration[i]` keeps the deepest penetration −d of each particle (m)."""
     n = state.shape[1]
-    g_pa = mat[mp.SHEAR]
     cp = mat[mp.CP]
-    t_room = mat[mp.T_ROOM]
     thermal = opts[O_THERMAL]
-    damage_on = opts[O_DAMAGE] != 0.0
     contact_on = opts[O_CONTACT] != 0.0
     d0 = opts[O_CONTACT_D0]
     stiffness = opts[O_CONTACT_STIFFNESS]
     mu = opts[O_FRICTION]
     v_max = 0.0
-    plastic_work = 0.0
     viscous_work = 0.0
     fx_sum = 0.0
     fy_sum = 0.0
@@ -330,55 +310,10 @@ def update_pass(state, work, temp, dmg, mat, opts, tool, penetration, dt):
         vx = state[f.VX, i]
         vy = state[f.VY, i]
         v_max = max(v_max, math.sqrt(vx * vx + vy * vy))
-        gxx = work[f.GXX, i]
-        gyy = work[f.GYY, i]
-        rho = state[f.RHO, i]
-        state[f.RHO, i] = rho - dt * rho * (gxx + gyy)
         state[f.E_INT, i] += dt * work[f.DE, i]
         viscous_work += m * work[f.VISC_DE, i] * dt
-        sxx = state[f.SXX, i]
-        syy = state[f.SYY, i]
-        sxy = state[f.SXY, i]
-        dsxx, dsyy, dsxy, dszz = deviatoric_stress_rate(
-            gxx, work[f.GXY, i], work[f.GYX, i], gyy, sxx, syy, sxy, g_pa
-        )
-        sxx += dt * dsxx
-        syy += dt * dsyy
-        sxy += dt * dsxy
-        szz = state[f.SZZ, i] + dt * dszz
-        temperature = temp[i] if thermal != THERMAL_OFF else t_room
-        failed = damage_on and dmg[i] >= 1.0
-        d_eps = 0.0
-        sigma_y = 0.0
-        if failed:
-            sxx = 0.0
-            syy = 0.0
-            sxy = 0.0
-            szz = 0.0
-        else:
-            sigma_trial = von_mises(sxx, syy, sxy, szz)
-            d_eps = plastic_increment(sigma_trial, state[f.EPS_P, i], temperature, dt, mat)
-            if d_eps > 0.0:
-                sigma_y = sigma_trial - 3.0 * g_pa * d_eps
-                scale = sigma_y / sigma_trial
-                sxx *= scale
-                syy *= scale
-                sxy *= scale
-                szz *= scale
-                state[f.EPS_P, i] += d_eps
-                plastic_work += m * sigma_y * d_eps / rho
-        state[f.SXX, i] = sxx
-        state[f.SYY, i] = syy
-        state[f.SXY, i] = sxy
-        state[f.SZZ, i] = szz
-        rate = d_eps / dt
-        state[f.EPS_P_RATE, i] = rate
         if thermal != THERMAL_OFF:
-            dtemp = plastic_heating_rate(sigma_y, rate, rho, cp)
-            dtemp += FRICTION_HEAT_TO_WORKPIECE * q_friction / (m * cp)
-            dtemp += work[f.DT_COND, i]
-            temp[i] += dt * dtemp
-        if damage_on and not failed and d_eps > 0.0:
-            eps_f = failure_strain(state[f.P, i], sigma_y, rate, temperature, mat)
-            dmg[i] += d_eps / eps_f
-    return v_max, plastic_work, viscous_work, fx_sum, fy_sum, tool_work, friction_work, normal_work
+            temp[i] += dt * (
+                work[f.DT_COND, i] + FRICTION_HEAT_TO_WORKPIECE * q_friction / (m * cp)
+            )
+    return v_max, viscous_work, fx_sum, fy_sum, tool_work, friction_work, normal_work

@@ -1,0 +1,104 @@
+"""The time loop on a free set of particles, without a tool: the verification scenes
+(physics.md §8: elastic wave in a bar, Gray 2001 oscillating plate, heat diffusion, rigid
+motion) run the same compiled kernels as a cut, only without contact and reordering (so a
+particle keeps its index and can be probed).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from solver import chunk as ch
+from solver import contact as ct
+from solver import fields as f
+from solver import step as st
+from solver.driver import options
+from solver.kernel import SUPPORT
+from solver.neighbours import NeighbourSearch, make_grid
+from solver.thermal import THERMAL_CONDUCTION, THERMAL_OFF
+from solver.timestep import heat_dt_limit, stable_dt, wave_speed_m_s
+
+DEFAULT_PHYSICS = {
+    "artificial_stress": False,
+    "xsph": False,
+    "density_reinit_interval": 0,
+    "kernel_correction": True,
+    "artificial_viscosity_alpha": 1.0,
+    "artificial_viscosity_beta": 1.0,
+    "contact_stiffness": 1.0,
+    "cfl": 0.3,
+}
+
+
+class Block:
+    """A set of particles (`state`, fields.N_STATE × N) advanced by `chunk.run_chunk`."""
+
+    def __init__(self, state, mat, dx_m, smoothing_ratio=1.5, thermal=THERMAL_OFF, temperature_k=None,
+                 box_margin_m=None, **physics) -> None:  # fmt: skip
+        self.state = state
+        self.mat = np.asarray(mat, dtype=np.float64)
+        self.dx = dx_m
+        self.h = smoothing_ratio * dx_m
+        n = state.shape[1]
+        self.work = np.zeros((f.N_WORK, n))
+        self.temp = (
+            np.asarray(temperature_k, dtype=np.float64) if thermal != THERMAL_OFF else np.zeros(1)
+        )
+        self.dmg = np.zeros(1)
+        margin = box_margin_m if box_margin_m is not None else 20.0 * self.h
+        grid = make_grid(
+            state[f.X].min() - margin, state[f.X].max() + margin, state[f.Y].min() - margin,
+            state[f.Y].max() + margin, self.h,
+        )  # fmt: skip
+        self.ns = NeighbourSearch(n, grid, smoothing_ratio)
+        phys = {**DEFAULT_PHYSICS, **physics}
+        c = wave_speed_m_s(self.mat)
+        heat_dt = heat_dt_limit(dx_m, self.mat) if thermal == THERMAL_CONDUCTION else math.inf
+        self.opts = options(self.h, dx_m, phys, thermal, False, 0.0, 0.0, c, heat_dt)
+        self.opts[st.O_CONTACT] = 0.0
+        v_max = float(np.hypot(state[f.VX], state[f.VY]).max())
+        dt0 = stable_dt(phys["cfl"], self.h, c, v_max, heat_dt)
+        self.clock = np.array([0.0, dt0, 0.0, dt0])
+        self.ledger = np.zeros(ct.L_SIZE)
+        self.penetration = np.zeros(n)
+        self.tool = np.zeros(16)
+        self.buffers = [np.zeros(256) for _ in range(4)]
+
+    @property
+    def time_s(self) -> float:
+        return float(self.clock[ch.C_T])
+
+    @property
+    def dt_s(self) -> float:
+        return float(self.clock[ch.C_DT])
+
+    def run_until(self, t_stop_s: float) -> None:
+        """Advance until t ≥ t_stop_s (whole steps)."""
+        while self.clock[ch.C_T] < t_stop_s:
+            ns = self.ns
+            _, why = ch.run_chunk(
+                self.state, self.work, self.temp, self.dmg, ns.grid, ns.cell_start, ns.cell_count,
+                ns.cell_particles, ns.particle_cell, ns.nbr, ns.nnb, ns.nb_dwr, ns.nb_w, self.mat, self.opts,
+                self.tool, self.ledger, self.penetration, self.clock, t_stop_s, *self.buffers,
+            )  # fmt: skip
+            if why not in (ch.DONE, ch.BUFFER_FULL):
+                raise RuntimeError(f"verification block stopped: reason {why}")
+
+    def gradients(self) -> np.ndarray:
+        """Bin, gather and run the gradient pass on the current state; returns work[GXX:GYY+1]."""
+        ns = self.ns
+        ns.bin(self.state)
+        st.gradient_pass(
+            self.state, self.work, self.dmg, ns.grid, ns.cell_start, ns.cell_particles, ns.particle_cell,
+            ns.nbr, ns.nnb, ns.nb_dwr, ns.nb_w, self.mat, self.opts,
+        )  # fmt: skip
+        return self.work[f.GXX : f.GYY + 1].copy()
+
+
+def interior(state, dx_m, smoothing_ratio, layers=None) -> np.ndarray:
+    """Mask of particles at least one kernel support (2h, or `layers`·dx) inside the bounding box."""
+    d = (layers if layers is not None else SUPPORT * smoothing_ratio) * dx_m
+    x, y = state[f.X], state[f.Y]
+    return (x > x.min() + d) & (x < x.max() - d) & (y > y.min() + d) & (y < y.max() - d)
