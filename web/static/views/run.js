@@ -3,7 +3,7 @@
 
 import { api, BASE } from "../api.js";
 import * as charts from "../charts.js";
-import { ACTIVE, badge, clear, duration, errorBox, h, progressBar, sci, sig, table } from "../ui.js";
+import { ACTIVE, badge, clear, date, duration, errorBox, h, progressBar, sci, sig, table } from "../ui.js";
 
 export function parseCsv(text) {
   const lines = text.trim().split(/\r?\n/);
@@ -141,9 +141,16 @@ export function renderRun(root, id) {
           h("h2", "Health and timing"),
           table(
             ["Check", "Value", "Unit"],
-            HEALTH.filter(([k]) => health[k] !== undefined).map(([k, label, unit, fmt]) =>
-              h("tr", { class: k === "nan_count" && Number(health[k]) > 0 ? "bad" : "" }, h("th", { scope: "row" }, label), h("td.num", health[k] === null ? "—" : fmt(health[k])), h("td.unit", unit)),
-            ),
+            [
+              ...HEALTH.filter(([k]) => health[k] !== undefined).map(([k, label, unit, fmt]) =>
+                h("tr", { class: (k === "nan_count" || k === "particles_lost") && Number(health[k]) > 0 ? "bad" : "" }, h("th", { scope: "row" }, label), h("td.num", health[k] === null ? "—" : fmt(health[k])), h("td.unit", unit)),
+              ),
+              ...[
+                ["started", date(run.started_at)],
+                ["finished", date(run.finished_at)],
+                ["attempts", run.attempts ?? "—"],
+              ].map(([label, v]) => h("tr", h("th", { scope: "row" }, label), h("td.num", String(v)), h("td.unit"))),
+            ],
             { class: "kv-table" },
           ),
           result.tier ? h("p.hint", `tier ${result.tier}`) : null,
