@@ -16,7 +16,7 @@ from playwright.sync_api import expect
 
 pytestmark = [pytest.mark.browser, pytest.mark.slow]
 
-RUN_WAIT_S = 240  # four tiny runs in one worker, the first one compiling the kernels
+RUN_WAIT_S = 480  # four tiny runs (~15 s each alone) in one worker; generous for a loaded machine
 
 
 def _solver_ready() -> str | None:

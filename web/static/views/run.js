@@ -24,7 +24,7 @@ const HEALTH = [
   ["particles", "particles", "", (v) => sig(v, 8)],
   ["dt_min_s", "Δt min", "s", sci],
   ["dt_max_s", "Δt max", "s", sci],
-  ["wall_s", "wall time", "", (v) => `${duration(v)} (${sig(v, 4)} s)`],
+  ["wall_s", "wall time", "", (v) => (v >= 60 ? `${duration(v)} (${sig(v, 4)} s)` : `${sig(v, 3)} s`)],
   ["compile_s", "compile time", "s", (v) => sig(v, 3)],
   ["pu_per_s", "particle updates per second", "1/s", sci],
   ["nan_count", "NaN/Inf count", "", (v) => String(v)],
