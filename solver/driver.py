@@ -15,6 +15,7 @@ import time
 from collections.abc import Callable
 from typing import Any
 
+import numba
 import numpy as np
 
 from solver import chunk as ch
@@ -34,6 +35,10 @@ CHUNKS = 100  # progress every ~1 % of the cut
 SAMPLES_PER_CHUNK = 4  # force samples per chunk (each the mean over its steps)
 CONTACT_D0_DX = 0.5  # contact threshold d0 = dx/2
 PENETRATION_LIMIT_DX = 1.0  # deeper than one spacing inside the tool is a failed contact
+# Below this many particles a step is too short for thread start/barrier costs to pay off
+# (measured: 288 and 1650 particles ran 10–40× faster on one thread than on two on a loaded
+# 2-core machine); small scenes run single-threaded.
+PARALLEL_MIN_PARTICLES = 4000
 THERMAL_MODES = {
     "off": THERMAL_OFF,
     "adiabatic": THERMAL_ADIABATIC,
@@ -46,8 +51,13 @@ def simulate(scene, progress: Callable[[float, dict], Any] | None = None, out_di
     from solver.outputs import build_result, write_outputs
 
     run = CuttingRun(scene)
-    run.warm_up()
-    run.advance_to_end(progress)
+    threads = numba.get_num_threads()
+    numba.set_num_threads(1 if run.state.shape[1] < PARALLEL_MIN_PARTICLES else threads)
+    try:
+        run.warm_up()
+        run.advance_to_end(progress)
+    finally:
+        numba.set_num_threads(threads)
     result = build_result(scene, run.state_dict(), run.geometry(), run.record())
     if out_dir is not None:
         write_outputs(result, out_dir)
