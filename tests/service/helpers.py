@@ -23,12 +23,6 @@ TINY_SCENE: dict[str, Any] = {
     "resolution": {"particles_per_chip": 4},
     "cut": {"length_mm": 0.05, "uncut_chip_thickness_mm": 0.2},
 }
-# Twice the cut: long enough to catch a run mid-way (kill, cancel).
-LONGER_SCENE: dict[str, Any] = {
-    "resolution": {"particles_per_chip": 4},
-    "cut": {"length_mm": 0.1, "uncut_chip_thickness_mm": 0.2},
-}
-
 L4_REQUEST: dict[str, Any] = {
     "name": "L4 rake/friction/speed",
     "array": "L4",

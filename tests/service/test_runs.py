@@ -20,7 +20,6 @@ from db.models import Observation, Run, RunResult, utcnow
 from db.session import session_scope
 from tests.service.helpers import (
     L4_REQUEST,
-    LONGER_SCENE,
     WorkerProcess,
     counts,
     require_solver,
@@ -95,9 +94,7 @@ def test_worker_sigkilled_mid_run_is_requeued_and_completed_once(scaleout, tmp_p
         progress_min_interval_s=0.1,
     )
     url = settings.database_url
-    request = copy.deepcopy(L4_REQUEST)
-    request["scene"] = copy.deepcopy(LONGER_SCENE)
-    _, run_ids = _study(url, request)
+    _, run_ids = _study(url)
     run_id = run_ids[0]
     logs = tmp_path / "logs"
     maintenance = WorkerProcess(settings, "maintenance", logs, role="maintenance")
@@ -105,6 +102,15 @@ def test_worker_sigkilled_mid_run_is_requeued_and_completed_once(scaleout, tmp_p
     rescuer = None
     try:
         assert enqueue_run(run_id)
+        wait_for(
+            lambda: _run(url, run_id).status == "running",
+            RUN_TIMEOUT_S,
+            interval_s=0.05,
+            what="the victim's claim",
+            logs=victim.log_tail,
+        )
+        # the second worker warms up meanwhile; the run's only message is the victim's
+        rescuer = WorkerProcess(settings, "rescuer", logs)
         wait_for(
             lambda: (r := _run(url, run_id)).status == "running" and r.progress > 0,
             RUN_TIMEOUT_S,
@@ -117,7 +123,6 @@ def test_worker_sigkilled_mid_run_is_requeued_and_completed_once(scaleout, tmp_p
         run = _run(url, run_id)
         assert run.status == "running" and run.progress < 1.0
         assert counts(url, run_id) == (0, 0)
-        rescuer = WorkerProcess(settings, "rescuer", logs)
         done = wait_for(
             lambda: (r := _run(url, run_id)).status in ("done", "failed") and r,
             RUN_TIMEOUT_S,
@@ -145,9 +150,7 @@ def test_cancel_stops_a_running_run_and_the_worker_goes_on(embedded, tmp_path: P
 
     settings = embedded(progress_min_interval_s=0.1)
     url = settings.database_url
-    long_request = copy.deepcopy(L4_REQUEST)
-    long_request["scene"] = copy.deepcopy(LONGER_SCENE)
-    study_id, run_ids = _study(url, long_request)
+    study_id, run_ids = _study(url)
     _, next_ids = _study(url)
     worker = WorkerProcess(settings, "solo-cancel", tmp_path / "logs")
     try:
