@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import logging
 from typing import Any
+from uuid import uuid4
 
 from celery import Task
 from sqlalchemy import select, update
@@ -48,7 +49,7 @@ def maintenance(self: Task) -> dict[str, Any]:
 
 
 def _send(run_id: int) -> None:
-    run_simulation.apply_async(args=(run_id, None), task_id=f"kerf-run-{run_id}-{utcnow():%s%f}")
+    run_simulation.apply_async(args=(run_id, None), task_id=f"kerf-run-{run_id}-{uuid4().hex[:12]}")
 
 
 def enqueue_run(run_id: int) -> bool:

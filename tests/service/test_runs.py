@@ -179,3 +179,46 @@ def test_cancel_stops_a_running_run_and_the_worker_goes_on(embedded, tmp_path: P
     assert _run(url, run_ids[0]).status == "cancelled"
     assert counts(url, run_ids[0]) == (0, 0)
     assert counts(url, next_ids[0]) == (1, 1)
+
+
+def test_physics_failure_is_recorded_not_retried(stack) -> None:
+    """A scene the solver refuses at run time: failed with the field's diagnosis, no result."""
+    url = stack.database_url
+    _, run_ids = _study(url)
+    with session_scope(url) as s:
+        run = s.get(Run, run_ids[0])
+        run.levels = {**run.levels, "B": -1.0}  # a negative friction coefficient
+    assert execute_run(run_ids[0], settings=stack) == "failed"
+    run = _run(url, run_ids[0])
+    assert run.status == "failed" and run.lease_expires_at is None
+    assert run.diagnosis["check"] == "scene" and run.diagnosis["field"] == "friction"
+    assert counts(url, run_ids[0]) == (0, 0)
+    assert execute_run(run_ids[0], settings=stack) == "skipped"  # a redelivery does not rerun it
+
+
+def test_infrastructure_errors_are_told_from_run_errors(tmp_path: Path) -> None:
+    """Real failures: a database that does not answer and a broker that does not answer are
+    retried; an integrity error (or a bug) is not."""
+    import redis
+    from sqlalchemy import create_engine, text
+    from sqlalchemy.exc import IntegrityError
+
+    from worker.runs import is_infrastructure_error
+
+    dead_pg = create_engine("postgresql+psycopg://postgres@127.0.0.1:1/none")
+    with pytest.raises(Exception) as pg_err:
+        with dead_pg.connect() as conn:
+            conn.execute(text("SELECT 1"))
+    assert is_infrastructure_error(pg_err.value)
+    with pytest.raises(Exception) as redis_err:
+        redis.Redis(host="127.0.0.1", port=1, socket_connect_timeout=1).ping()
+    assert is_infrastructure_error(redis_err.value)
+    lite = create_engine(f"sqlite:///{tmp_path / 'x.sqlite'}")
+    with lite.begin() as conn:
+        conn.execute(text("CREATE TABLE t (id INTEGER PRIMARY KEY)"))
+        conn.execute(text("INSERT INTO t VALUES (1)"))
+    with pytest.raises(IntegrityError) as integrity:
+        with lite.begin() as conn:
+            conn.execute(text("INSERT INTO t VALUES (1)"))
+    assert not is_infrastructure_error(integrity.value)
+    assert not is_infrastructure_error(ValueError("a bug"))
