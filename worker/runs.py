@@ -306,7 +306,8 @@ def execute_run(
 ) -> str:
     """Claim run ``run_id`` and simulate its missing replicates (or only ``replicate``).
 
-    Returns what happened: ``"done"``, ``"failed"``, ``"cancelled"``, ``"abandoned"`` (lost the
+    Returns what happened: ``"done"``, ``"partial"`` (only ``replicate`` was asked for and
+    others are missing: the run is queued again for them), ``"failed"``, ``"cancelled"``, ``"abandoned"`` (lost the
     run to cancellation or another worker mid-way) or ``"skipped"`` (not claimable: somebody
     else holds it, or it is finished). Physics failures end in ``"failed"`` and are not raised;
     database and broker errors are raised for the task to retry.
@@ -378,11 +379,20 @@ def execute_run(
 
     with maker.begin() as session:
         values: dict[str, Any] = {"status": outcome, "diagnosis": diagnosis}
-        if outcome == "done":
+        stored = set(session.scalars(select(RunResult.replicate).where(RunResult.run_id == run_id)))
+        missing = outcome == "done" and len(stored) < replicate_count
+        if missing:  # asked for one replicate only: the rest go back to the queue
+            values = {"status": "queued", "queued_at": utcnow(), "finished_at": None}
+        elif outcome == "done":
             values.update(progress=1.0, eta_s=0.0)
         if not _finish(session, run_id, worker_id, **values):
             status = session.scalar(select(Run.status).where(Run.id == run_id))
             return "cancelled" if status == "cancelled" else "abandoned"
+        if missing:
+            from worker.tasks import _send
+
+            _send(run_id)
+            return "partial"
     from worker.studies import refresh_study_status
 
     with maker.begin() as session:

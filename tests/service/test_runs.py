@@ -222,3 +222,21 @@ def test_infrastructure_errors_are_told_from_run_errors(tmp_path: Path) -> None:
             conn.execute(text("INSERT INTO t VALUES (1)"))
     assert not is_infrastructure_error(integrity.value)
     assert not is_infrastructure_error(ValueError("a bug"))
+
+
+def test_one_replicate_asked_for_queues_the_rest(stack) -> None:
+    """``run_simulation(run_id, replicate)`` stores that replicate; the run is only done when
+    every replicate has a result."""
+    require_solver()
+    from tests.service.conftest import queued_messages
+
+    url = stack.database_url
+    _, run_ids = _study(url, {**copy.deepcopy(L4_REQUEST), "replicates": 2})
+    run_id = run_ids[0]
+    assert execute_run(run_id, 2, settings=stack) == "partial"
+    run = _run(url, run_id)
+    assert run.status == "queued" and queued_messages(stack) == 1
+    assert execute_run(run_id, settings=stack) == "done"  # the task that message carries
+    with session_scope(url) as s:
+        reps = s.scalars(select(Observation.replicate).where(Observation.run_id == run_id)).all()
+    assert sorted(reps) == [1, 2] and _run(url, run_id).progress == 1.0
