@@ -8,13 +8,14 @@ from __future__ import annotations
 
 import math
 
+import numba
 import numpy as np
 
 from solver import chunk as ch
 from solver import contact as ct
 from solver import fields as f
 from solver import step as st
-from solver.driver import options
+from solver.driver import PARALLEL_MIN_PARTICLES, options
 from solver.kernel import SUPPORT
 from solver.neighbours import NeighbourSearch, make_grid
 from solver.thermal import THERMAL_CONDUCTION, THERMAL_OFF
@@ -76,6 +77,14 @@ class Block:
 
     def run_until(self, t_stop_s: float) -> None:
         """Advance until t ≥ t_stop_s (whole steps)."""
+        threads = numba.get_num_threads()
+        numba.set_num_threads(1 if self.state.shape[1] < PARALLEL_MIN_PARTICLES else threads)
+        try:
+            self._run_until(t_stop_s)
+        finally:
+            numba.set_num_threads(threads)
+
+    def _run_until(self, t_stop_s: float) -> None:
         while self.clock[ch.C_T] < t_stop_s:
             ns = self.ns
             _, why = ch.run_chunk(
