@@ -17,19 +17,7 @@ import pytest
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
-from reliability_helpers import PostgresServer, RedisServer  # noqa: E402
-
-# Short timings so a lost worker is noticed in seconds: the run's lease, its renewal, the
-# reaper's period, the re-send of a queued run whose message the broker lost.
-FAULT_SETTINGS = {
-    "lease_seconds": 6,
-    "heartbeat_seconds": 1,
-    "maintenance_seconds": 1,
-    "max_attempts": 20,
-    "resend_queued_after_s": 8,
-    "retry_backoff_max_s": 4,
-    "progress_min_interval_s": 0.2,
-}
+from reliability_helpers import FAULT_SETTINGS, PostgresServer, RedisServer  # noqa: E402
 
 
 @pytest.fixture(scope="session")

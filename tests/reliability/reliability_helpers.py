@@ -37,6 +37,19 @@ TINY_SCENE: dict[str, Any] = {
 }
 
 
+# Short timings so a lost worker is noticed in seconds: the run's lease, its renewal, the
+# reaper's period, the re-send of a queued run whose message the broker lost.
+FAULT_SETTINGS = {
+    "lease_seconds": 6,
+    "heartbeat_seconds": 1,
+    "maintenance_seconds": 1,
+    "max_attempts": 20,
+    "resend_queued_after_s": 8,
+    "retry_backoff_max_s": 4,
+    "progress_min_interval_s": 0.2,
+}
+
+
 def l4_study(name: str = "fault study", length_mm: float = 0.1) -> dict[str, Any]:
     """A simulated L4 (4 runs) on the tiny scene."""
     scene = {**TINY_SCENE, "cut": {**TINY_SCENE["cut"], "length_mm": length_mm}}
