@@ -80,6 +80,10 @@ def constitutive_pass(state, work, temp, dmg, mat, opts, dt):
         if damage_on and dmg[i] >= 1.0 and p < 0.0:
             p = 0.0  # a failed particle carries no tension
         state[f.P, i] = p
+        inv_rho2 = 1.0 / (rho * rho)
+        work[f.SIG_XX, i] = (sxx - p) * inv_rho2
+        work[f.SIG_YY, i] = (syy - p) * inv_rho2
+        work[f.SIG_XY, i] = sxy * inv_rho2
         if eps_as > 0.0:
             rxx, ryy, rxy = artificial_stress(sxx - p, syy - p, sxy, rho, eps_as)
             work[f.RXX, i] = rxx

@@ -43,4 +43,7 @@ RYY = 11
 RXY = 12
 VISC_DE = 13  # viscous part of de/dt, W/kg (for the energy ledger)
 RHO_NEW = 14  # scratch for the MLS density re-initialisation
-N_WORK = 15
+SIG_XX = 15  # σ/ρ² of the current state (σ = −pI + S), set by the constitutive pass
+SIG_YY = 16
+SIG_XY = 17
+N_WORK = 18

@@ -21,30 +21,30 @@ def sigma_2d(h):
 
 
 @njit(cache=True, fastmath=False)
-def w(r, h):
-    """W(r, h) of the M4 cubic spline (Monaghan & Lattanzio 1985)."""
-    q = r / h
-    s = 10.0 / (7.0 * math.pi * h * h)
+def kernel_pair(r, inv_h, sigma):
+    """(W, (1/r) ∂W/∂r) at distance r, given 1/h and σ = 10/(7π h²) (hoisted by the caller:
+    at most one division per pair). ∇_i W_ij = (x_i − x_j) · the second value.
+
+    ∂W/∂r = σ/h (−3 q + 2.25 q²) for q < 1 (so (1/r)∂W/∂r = σ/h² (−3 + 2.25 q), finite at
+    r → 0), σ/h (−0.75 (2 − q)²) for 1 ≤ q < 2."""
+    q = r * inv_h
     if q < 1.0:
-        return s * (1.0 - 1.5 * q * q + 0.75 * q * q * q)
+        return sigma * (1.0 - 1.5 * q * q + 0.75 * q * q * q), sigma * inv_h * inv_h * (
+            -3.0 + 2.25 * q
+        )
     if q < 2.0:
         t = 2.0 - q
-        return s * 0.25 * t * t * t
-    return 0.0
+        return sigma * 0.25 * t * t * t, sigma * inv_h * (-0.75 * t * t) / r
+    return 0.0, 0.0
+
+
+@njit(cache=True, fastmath=False)
+def w(r, h):
+    """W(r, h) of the M4 cubic spline (Monaghan & Lattanzio 1985)."""
+    return kernel_pair(r, 1.0 / h, sigma_2d(h))[0]
 
 
 @njit(cache=True, fastmath=False)
 def dw_dr_over_r(r, h):
-    """(1/r) ∂W/∂r, so that ∇_i W_ij = (x_i − x_j) · dw_dr_over_r(r_ij, h).
-
-    ∂W/∂r = σ/h (−3 q + 2.25 q²) for q < 1, σ/h (−0.75 (2 − q)²) for 1 ≤ q < 2.
-    """
-    q = r / h
-    s = 10.0 / (7.0 * math.pi * h * h)
-    if q < 1.0:
-        # (−3q + 2.25q²)/(h r) = (−3 + 2.25 q)/h²: finite at r → 0
-        return s * (-3.0 + 2.25 * q) / (h * h)
-    if q < 2.0:
-        t = 2.0 - q
-        return s * (-0.75 * t * t) / (h * r)
-    return 0.0
+    """(1/r) ∂W/∂r, so that ∇_i W_ij = (x_i − x_j) · dw_dr_over_r(r_ij, h)."""
+    return kernel_pair(r, 1.0 / h, sigma_2d(h))[1]

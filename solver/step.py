@@ -27,7 +27,7 @@ from solver import fields as f
 from solver import material_params as mp
 from solver.artificial_viscosity import monaghan_pi
 from solver.contact import contact_force
-from solver.kernel import dw_dr_over_r, w
+from solver.kernel import kernel_pair, sigma_2d
 from solver.neighbours import G_NX, G_NY
 from solver.thermal import (
     FRICTION_HEAT_TO_WORKPIECE,
@@ -94,6 +94,8 @@ def gradient_pass(
     ny = int(grid[G_NY])
     k_max = nbr.shape[1]
     r2_max = 4.0 * h * h
+    inv_h = 1.0 / h
+    sigma = sigma_2d(h)
     most = 0
     for i in prange(n):
         xi = state[f.X, i]
@@ -124,11 +126,10 @@ def gradient_pass(
                     if k >= k_max:
                         k += 1
                         continue
-                    r = math.sqrt(r2)
-                    dwr = dw_dr_over_r(r, h)
+                    wij, dwr = kernel_pair(math.sqrt(r2), inv_h, sigma)
                     nbr[i, k] = j
                     nb_dwr[i, k] = dwr
-                    nb_w[i, k] = w(r, h)
+                    nb_w[i, k] = wij
                     k += 1
                     vol = state[f.MASS, j] / state[f.RHO, j]
                     gx = vol * dx * dwr
@@ -186,11 +187,9 @@ def force_pass(state, work, temp, nbr, nnb, nb_dwr, nb_w, mat, opts):
         vxi = state[f.VX, i]
         vyi = state[f.VY, i]
         rhoi = state[f.RHO, i]
-        inv_r2 = 1.0 / (rhoi * rhoi)
-        pi_ = state[f.P, i]
-        sxx_i = (state[f.SXX, i] - pi_) * inv_r2
-        syy_i = (state[f.SYY, i] - pi_) * inv_r2
-        sxy_i = state[f.SXY, i] * inv_r2
+        sxx_i = work[f.SIG_XX, i]
+        syy_i = work[f.SIG_YY, i]
+        sxy_i = work[f.SIG_XY, i]
         ti = temp[i] if conduct else 0.0
         ax = 0.0
         ay = 0.0
@@ -208,11 +207,9 @@ def force_pass(state, work, temp, nbr, nnb, nb_dwr, nb_w, mat, opts):
             gx = dx * dwr
             gy = dy * dwr
             rhoj = state[f.RHO, j]
-            inv_rj2 = 1.0 / (rhoj * rhoj)
-            pj = state[f.P, j]
-            axx = sxx_i + (state[f.SXX, j] - pj) * inv_rj2
-            ayy = syy_i + (state[f.SYY, j] - pj) * inv_rj2
-            axy = sxy_i + state[f.SXY, j] * inv_rj2
+            axx = sxx_i + work[f.SIG_XX, j]
+            ayy = syy_i + work[f.SIG_YY, j]
+            axy = sxy_i + work[f.SIG_XY, j]
             vdx = vxi - state[f.VX, j]
             vdy = vyi - state[f.VY, j]
             rho_mean = 0.5 * (rhoi + rhoj)
