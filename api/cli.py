@@ -5,7 +5,7 @@ kerf worker [--beat]
 kerf db upgrade
 kerf token create NAME [--scope read|write] | list | revoke NAME
 kerf simulate SCENE.json [--tier ...] [--json]          (solver.cli)
-kerf convergence SCENE.json                            (solver.convergence)
+kerf convergence SCENE.json [--ppc ...] [--json]      (api.convergence_cli over solver.convergence)
 kerf study create FILE.json | launch ID | status ID | analysis ID [--on sn|raw] [--pool ...]
 """
 
@@ -272,7 +272,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     if argv and argv[0] == "simulate":
         return _dispatch("solver.cli", "main", argv[1:], "simulate")
     if argv and argv[0] == "convergence":
-        return _dispatch("solver.convergence", "main", argv[1:], "convergence")
+        return _dispatch("api.convergence_cli", "main", argv[1:], "convergence")
     args = build_parser().parse_args(argv)
     return args.func(args)
 

@@ -1,0 +1,52 @@
+"""`POST /convergence`: error against run time for one scene, run in the request.
+
+Synchronous by design, with a cap: a convergence study is several runs, and a route that
+holds the request is only honest for small scenes. The finest run may have at most
+`MAX_PARTICLES_SYNC` particles and at most `MAX_RESOLUTIONS` resolutions are run; above that
+the answer is a 422 that points to `kerf convergence` (docs/accuracy.md).
+"""
+
+from __future__ import annotations
+
+import base64
+from typing import Any
+
+from fastapi import APIRouter
+from pydantic import Field
+
+from api.deps import WriteAccess
+from api.errors import ApiError
+from api.schemas import Body
+
+router = APIRouter(prefix="/convergence", tags=["convergence"])
+
+MAX_PARTICLES_SYNC = 5_000
+MAX_RESOLUTIONS = 5
+
+
+class ConvergenceIn(Body):
+    scene: dict[str, Any] = Field(default_factory=dict)
+    ppc: list[int] = Field(default=[4, 5, 6], min_length=2, max_length=MAX_RESOLUTIONS)
+    plot: bool = True
+
+
+@router.post("", dependencies=[WriteAccess])
+def run_convergence(body: ConvergenceIn) -> dict[str, Any]:
+    from solver.convergence import convergence_study
+
+    try:
+        study = convergence_study(body.scene, body.ppc, max_particles=MAX_PARTICLES_SYNC)
+    except Exception as exc:
+        if getattr(exc, "field", None) == "resolution.particles_per_chip":
+            raise ApiError(
+                422,
+                f"{exc}; this route runs in the request (at most {MAX_PARTICLES_SYNC} "
+                "particles): use `kerf convergence SCENE.json` for larger scenes",
+            ) from exc
+        raise
+    out = study.to_dict()
+    if body.plot:
+        from api.convergence_plot import error_time_png
+
+        out["plot_png_base64"] = base64.b64encode(error_time_png(out)).decode("ascii")
+    return out

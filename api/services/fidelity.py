@@ -1,0 +1,105 @@
+"""The fidelity check: does a study's conclusion survive a change of resolution tier?
+
+`POST /studies/{id}/fidelity {"tier": "draft"}` copies a simulated study (same design,
+factors, response and base scene) at another tier and launches the copy;
+`GET /studies/{id}/fidelity?against={other}` analyses both (S/N, no pooling) with `doe` and
+compares what a process engineer acts on: the optimal level of each factor and the factor
+ranking by S/N delta. `compare_analyses(a, b)` is that comparison over two analysis bodies
+(`doe.Analysis.to_dict()`), usable without a database (bench/fidelity.py).
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+from sqlalchemy.orm import Session
+
+from api.errors import ApiError
+from api.schemas import StudyIn
+from api.services import analysis, launch, studies
+from db.models import Study
+from db.settings import Settings
+
+
+def _ranking(body: dict) -> list[str]:
+    sn = body["response_tables"]["sn"]
+    return sorted(sn, key=lambda name: sn[name]["rank"])
+
+
+def compare_analyses(a: dict, b: dict) -> dict[str, Any]:
+    """Optimal levels and factor ranking of analysis `a` against analysis `b` (main effects)."""
+    opt_a, opt_b = a["optimum"]["levels"], b["optimum"]["levels"]
+    factors = [f for f in opt_a if f in opt_b and "×" not in f]
+    levels = {f: {"a": opt_a[f], "b": opt_b[f], "agree": opt_a[f] == opt_b[f]} for f in factors}
+    rank_a = [f for f in _ranking(a) if f in factors]
+    rank_b = [f for f in _ranking(b) if f in factors]
+    delta = {
+        f: {
+            "a": a["response_tables"]["sn"][f]["delta"],
+            "b": b["response_tables"]["sn"][f]["delta"],
+        }
+        for f in factors
+    }
+    return {
+        "optimal_levels": levels,
+        "optimal_levels_agree": all(v["agree"] for v in levels.values()),
+        "ranking": {"a": rank_a, "b": rank_b, "agree": rank_a == rank_b},
+        "sn_delta": delta,
+        "agree": all(v["agree"] for v in levels.values()) and rank_a == rank_b,
+    }
+
+
+def _copy_request(study: Study, tier: str) -> StudyIn:
+    return StudyIn(
+        name=f"{study.name} [fidelity {tier}]"[:200],
+        array=study.array,
+        factors=[
+            {
+                "name": f.name,
+                "levels": list(f.levels),
+                "unit": f.unit,
+                "parameter": f.parameter,
+                "column": f.column,
+            }
+            for f in study.factors
+        ],
+        interactions=[tuple(i) for i in (study.interactions or [])],
+        response={"output": study.response_output, "characteristic": study.response_characteristic},
+        mode="simulated",
+        replicates=study.replicates,
+        scene=study.base_scene or {},
+        tier=tier,
+    )
+
+
+def start(session: Session, study_id: int, tier: str, settings: Settings) -> dict[str, Any]:
+    """Copy the study at `tier`, commit and launch the copy; the caller compares later."""
+    study = studies.get_study(session, study_id)
+    if study.mode != "simulated":
+        raise ApiError(409, f"mode: study {study_id} is measured; a fidelity check re-simulates")
+    if (study.tier or None) == tier:
+        raise ApiError(422, f"tier: study {study_id} already runs at tier {tier!r}")
+    copy = studies.create_study(session, _copy_request(study, tier), settings)
+    session.commit()
+    launched = launch.launch(session, copy.id)
+    return {
+        "study_id": study_id,
+        "tier": study.tier,
+        "against_study_id": copy.id,
+        "against_tier": tier,
+        "queued_count": launched["queued_count"],
+        "compare": f"/api/v1/studies/{study_id}/fidelity?against={copy.id}",
+    }
+
+
+def compare(session: Session, study_id: int, against: int) -> dict[str, Any]:
+    a, b = studies.get_study(session, study_id), studies.get_study(session, against)
+    if [f.name for f in a.factors] != [f.name for f in b.factors]:
+        raise ApiError(422, f"against: study {against} has other factors than study {study_id}")
+    out = compare_analyses(
+        analysis.analyze(a, "sn", "none", 0.05), analysis.analyze(b, "sn", "none", 0.05)
+    )
+    out.update(
+        {"study_id": study_id, "tier": a.tier, "against_study_id": against, "against_tier": b.tier}
+    )
+    return out

@@ -1,0 +1,84 @@
+"""Fidelity check of a study: the default Ti6Al4V L9 at two tiers, same conclusions?
+
+    python bench/fidelity.py [--tiers draft,standard] [--length-mm 0.5] [--out bench/results]
+
+Factors (architecture's default study): rake 0/3/7°, speed 60/120/240 m/min, feed (h_uc)
+0.07/0.10/0.13 mm; responses Ra and F_c, smaller-is-better. Each tier is the L9's 9 runs
+with `solver.simulate`; `doe.analyze` per response and tier; `compare_analyses` (the same
+function as `GET /studies/{id}/fidelity`) says whether the optimal levels and the factor
+ranking agree. Writes `<out>/fidelity.json`. Benchmarks never pass or fail on time.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import time
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
+
+import doe  # noqa: E402
+import solver  # noqa: E402
+from api.services.fidelity import compare_analyses  # noqa: E402  (pure: dicts in, dict out)
+
+FACTORS = {
+    "rake": ("tool.rake_deg", [0.0, 3.0, 7.0]),
+    "speed": ("cut.speed_m_min", [60.0, 120.0, 240.0]),
+    "feed": ("cut.uncut_chip_thickness_mm", [0.07, 0.10, 0.13]),
+}
+RESPONSES = {"ra_um": ("surface", "ra_um"), "fc_n_per_mm": ("forces", "fc_n_per_mm")}
+
+
+def run_tier(tier: str, length_mm: float) -> list[dict]:
+    design = doe.make_design([doe.Factor(n, lv) for n, (_, lv) in FACTORS.items()], array="L9")
+    rows = []
+    for row in design.run_table():
+        params = {FACTORS[n][0]: v for n, v in row["levels"].items()}
+        params["cut.length_mm"] = length_mm
+        scene = solver.load_scene(solver.apply_parameters({}, params), tier=tier)
+        t0 = time.perf_counter()
+        d = solver.simulate(scene).to_dict()
+        rows.append(
+            {
+                "number": row["number"],
+                "levels": row["levels"],
+                **{k: d[g][f] for k, (g, f) in RESPONSES.items()},
+                "wall_s": time.perf_counter() - t0,
+            }
+        )
+        print(tier, rows[-1], flush=True)
+    return rows
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--tiers", default="draft,standard")
+    ap.add_argument("--length-mm", type=float, default=0.5)
+    ap.add_argument("--out", default="bench/results")
+    a = ap.parse_args()
+    tiers = a.tiers.split(",")
+    design = doe.make_design([doe.Factor(n, lv) for n, (_, lv) in FACTORS.items()], array="L9")
+    runs = {t: run_tier(t, a.length_mm) for t in tiers}
+    out = {"command": " ".join(["python", *sys.argv]), "runs": runs, "comparison": {}}
+    for resp in RESPONSES:
+        analyses = [
+            doe.analyze(design, [[r[resp]] for r in runs[t]], "smaller_is_better").to_dict()
+            for t in tiers
+        ]
+        out["comparison"][resp] = compare_analyses(*analyses)
+        print(resp, json.dumps(out["comparison"][resp]), flush=True)
+    Path(a.out).mkdir(parents=True, exist_ok=True)
+    (Path(a.out) / "fidelity.json").write_text(json.dumps(solver_json(out), indent=2) + "\n")
+    return 0
+
+
+def solver_json(value):
+    from solver.json_safe import json_safe
+
+    return json_safe(value)
+
+
+if __name__ == "__main__":
+    sys.exit(main())
