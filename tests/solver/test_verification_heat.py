@@ -37,11 +37,13 @@ def test_gaussian_heat_diffusion():
     t = t0 + b.time_s
     exact = 300.0 + gaussian(r2, alpha, t)
     peak_exact = Q / (4 * math.pi * alpha * t)
-    peak = b.temp[np.argmin(r2)] - 300.0
+    centre = np.argmin(r2)  # the particle nearest the centre (0.7 dx off it)
+    peak = b.temp[centre] - 300.0
+    peak_there = exact[centre] - 300.0
     worst = np.abs(b.temp - exact).max()
-    print(f"heat diffusion: peak {peak:.4f} K vs {peak_exact:.4f} K ({100 * (peak / peak_exact - 1):+.2f} %),"
+    print(f"heat diffusion: centre {peak:.4f} K vs {peak_there:.4f} K ({100 * (peak / peak_there - 1):+.3f} %),"
           f" largest error {100 * worst / peak_exact:.2f} % of the peak after {int(b.clock[2])} steps")  # fmt: skip
-    assert abs(peak / peak_exact - 1.0) < 0.03
+    assert abs(peak / peak_there - 1.0) < 0.01
     assert worst < 0.03 * peak_exact
     # heat is conserved (no flux through the far boundary yet)
     total = np.sum(b.temp - 300.0) * DX * DX
