@@ -12,7 +12,7 @@ from fastapi.middleware.cors import CORSMiddleware
 from sqlalchemy.orm import sessionmaker
 
 import api
-from api import auth, errors
+from api import auth, errors, limits
 from api.routes import (
     catalog,
     convergence,
@@ -39,7 +39,7 @@ def create_app(settings: Settings | None = None, *, listen_host: str | None = No
         summary="Taguchi orthogonal-array studies of SPH orthogonal-cutting simulations",
         openapi_url="/openapi.json",
     )
-    engine = make_engine(settings.database_url)
+    engine = make_engine(settings.database_url, **_pool_options(settings.database_url))
     app.state.settings = settings
     app.state.engine = engine
     app.state.sessionmaker = sessionmaker(bind=engine, expire_on_commit=False)
@@ -55,10 +55,54 @@ def create_app(settings: Settings | None = None, *, listen_host: str | None = No
             allow_headers=["Authorization", "Content-Type"],
         )
 
+    # outermost last: the concurrency queue, then the body cap, then CORS and the routes
+    app.add_middleware(limits.BodySizeLimit, max_bytes=limits.MAX_BODY_BYTES)
+    app.add_middleware(limits.ConcurrencyLimit, limit=limits.concurrency_for(settings.database_url))
+
     app.include_router(health.router)
     v1 = APIRouter(prefix=API_PREFIX)
     for module in (health, catalog, designs, studies, fidelity, runs, schedules, convergence):
         v1.include_router(module.router)
     app.include_router(v1)
     web.mount(app)
+    _document_error_shape(app)
     return app
+
+
+def _pool_options(database_url: str) -> dict:
+    """A pool larger than the concurrency limit: a request never waits for a connection."""
+    return {
+        "pool_size": limits.POOL_SIZE,
+        "max_overflow": limits.POOL_OVERFLOW,
+        "pool_timeout": limits.POOL_TIMEOUT_S,
+    }
+
+
+def _document_error_shape(app: FastAPI) -> None:
+    """The 422 body in /openapi.json is Kerf's (``errors.py``): ``detail`` is one readable
+    line, the pydantic list is under ``errors`` (FastAPI documents ``detail`` as the list)."""
+    from fastapi.openapi.utils import get_openapi
+
+    def openapi() -> dict:
+        if app.openapi_schema is None:
+            schema = get_openapi(
+                title=app.title,
+                version=app.version,
+                summary=app.summary,
+                routes=app.routes,
+            )
+            schemas = schema.get("components", {}).get("schemas", {})
+            if "HTTPValidationError" in schemas:
+                schemas["HTTPValidationError"] = {
+                    "title": "HTTPValidationError",
+                    "type": "object",
+                    "required": ["detail"],
+                    "properties": {
+                        "detail": {"type": "string", "title": "Detail"},
+                        "errors": {"type": "array", "items": {"type": "object"}},
+                    },
+                }
+            app.openapi_schema = schema
+        return app.openapi_schema
+
+    app.openapi = openapi  # type: ignore[method-assign]

@@ -79,9 +79,26 @@ class PreviewIn(StudyIn):
     name: str = Field(default="preview", max_length=200)
 
 
+# A measured value beyond these magnitudes is a typo, and its square over- or underflows in the
+# S/N ratios (found by hypothesis: 1e200 raised OverflowError inside doe.sn_ratio, a 500).
+MAX_OBSERVATION_MAGNITUDE = 1e12
+MIN_OBSERVATION_MAGNITUDE = 1e-12
+
+
 class ObservationsIn(Body):
     values: list[FiniteFloat] = Field(min_length=1, max_length=1000)
     by: str | None = Field(default=None, max_length=200, description="who measured")
+
+    @field_validator("values")
+    @classmethod
+    def _magnitude(cls, values: list[float]) -> list[float]:
+        for i, v in enumerate(values):
+            if v != 0 and not MIN_OBSERVATION_MAGNITUDE <= abs(v) <= MAX_OBSERVATION_MAGNITUDE:
+                raise ValueError(
+                    f"values[{i}] = {v!r}: a measured value must be 0 or of magnitude "
+                    f"{MIN_OBSERVATION_MAGNITUDE:g}..{MAX_OBSERVATION_MAGNITUDE:g}"
+                )
+        return values
 
 
 class ScheduleIn(Body):
