@@ -1,0 +1,391 @@
+"""Validation against published cutting data (physics.md §8; docs/validation.md).
+
+    python bench/validation.py run [CASE ...] [--tier draft|standard|fine] [--jobs N]
+    python bench/validation.py table [--markdown docs/validation.md]
+    python bench/validation.py list
+
+`run` writes each case's scene to `<out>/<case>-<tier>.scene.json` and runs it as its own
+process, ``nice -n 19 kerf simulate SCENE --tier TIER --json --out <out>/<case>-<tier>/``
+(stdout → `stdout.json`, progress → `stderr.log`), `--jobs` at a time. Cases are given by
+name or by group (`a2024`, `ti-feed`, `ti-rake`, `all`); with no case, `a2024-800`.
+`table` reads every finished run under `<out>` and prints the table: F_c (N, N/mm) against
+the measurement, F_t, chip thickness and compression ratio, Ra, wall time, whether the force
+window is settled; and the Ti6Al4V trends (least-squares F_c = a + b·h_uc with R², and Ra
+against rake). With `--markdown FILE` the tables replace the text between the
+``<!-- validation:begin -->`` / ``<!-- validation:end -->`` markers in FILE.
+
+Nothing here is calibrated: the scenes are physics.md §8 as printed with the cards as
+shipped; only cut length (for a settled force window) and, for Ti6Al4V, the cutting speed
+(for cost) are chosen, and they are stated in the table.
+"""
+
+from __future__ import annotations
+
+import argparse
+import datetime as dt
+import json
+import math
+import os
+import platform
+import subprocess
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+DEFAULT_OUT = ROOT / "bench" / "results" / "validation"
+KERF = ROOT / ".venv" / "bin" / "kerf"
+BEGIN, END = "<!-- validation:begin -->", "<!-- validation:end -->"
+
+# physics.md §8: A2024-T351 dry orthogonal cutting. Cut length 1.6 mm = 4 h_uc: the force
+# window (solver/outputs/forces.py) starts after 3 h_uc of travel, so the last 0.4 mm
+# (1 h_uc, 25 % of the cut) is the steady window; a 1 mm cut would not be settled.
+A2024 = {
+    "material": "A2024T351-JC",
+    "tool": {"rake_deg": 17.5, "edge_radius_um": 20},
+    "cut": {"uncut_chip_thickness_mm": 0.4, "width_mm": 4, "length_mm": 1.6},
+    "friction": 0.17,
+}
+A2024_MEASURED_N = {200: 996.0, 400: 990.0, 800: 987.0}
+A2024_LSDYNA_N = {200: 916.0, 400: 906.0, 800: 915.0}
+
+# Ti6Al4V, default card (Ti6Al4V-TANH-Niu2019), default μ 0.3, edge radius 20 µm, width 1 mm.
+# Trend cases, no measured value here. Speed 600 m/min (default 120) to make the draft runs
+# affordable on a loaded 2-core machine; cut length 5 h_uc so the window (from 3 h_uc) holds
+# the last 40 % of the cut. The roughness study reports Ra changing little with speed.
+TI_SPEED = 600
+
+
+def _ti(h_uc: float, rake: float) -> dict:
+    return {
+        "material": "Ti6Al4V-TANH-Niu2019",
+        "tool": {"rake_deg": rake},
+        "cut": {
+            "speed_m_min": TI_SPEED,
+            "uncut_chip_thickness_mm": h_uc,
+            "length_mm": round(5 * h_uc, 4),
+        },
+    }
+
+
+def _a2024(v: int) -> dict:
+    scene = json.loads(json.dumps(A2024))
+    scene["cut"]["speed_m_min"] = v
+    return scene
+
+
+CASES: dict[str, dict] = {
+    **{
+        f"a2024-{v}": {
+            "scene": _a2024(v),
+            "measured_n": A2024_MEASURED_N[v],
+            "lsdyna_n": A2024_LSDYNA_N[v],
+            "group": "a2024",
+        }
+        for v in (800, 400, 200)
+    },
+    "ti-h0.05-r0": {"scene": _ti(0.05, 0), "group": "ti-feed"},
+    "ti-h0.10-r0": {"scene": _ti(0.10, 0), "group": "ti-feed ti-rake"},
+    "ti-h0.15-r0": {"scene": _ti(0.15, 0), "group": "ti-feed"},
+    "ti-h0.10-r7": {"scene": _ti(0.10, 7), "group": "ti-rake"},
+    "ti-h0.10-r15": {"scene": _ti(0.10, 15), "group": "ti-rake"},
+}
+
+
+def machine() -> str:
+    model = platform.processor() or platform.machine()
+    try:
+        for line in subprocess.run(["lscpu"], capture_output=True, text=True).stdout.splitlines():
+            if line.startswith("Model name"):
+                model = line.split(":", 1)[1].strip()
+    except OSError:
+        pass
+    return f"{model}, {os.cpu_count()} cores"
+
+
+def expand(names: list[str]) -> list[str]:
+    out: list[str] = []
+    for name in names or ["a2024-800"]:
+        if name in CASES:
+            picked = [name]
+        elif name == "all":
+            picked = list(CASES)
+        else:
+            picked = [c for c, spec in CASES.items() if name in spec["group"].split()]
+        if not picked:
+            raise SystemExit(f"unknown case or group {name!r}; see `list`")
+        out += [c for c in picked if c not in out]
+    return out
+
+
+def command(case: str, tier: str, out: Path) -> list[str]:
+    def rel(path: Path) -> str:
+        path = path.resolve()
+        return str(path.relative_to(ROOT)) if path.is_relative_to(ROOT) else str(path)
+
+    return [
+        "nice",
+        "-n",
+        "19",
+        rel(KERF),
+        "simulate",
+        rel(out / f"{case}-{tier}.scene.json"),
+        "--tier",
+        tier,
+        "--json",
+        "--out",
+        rel(out / f"{case}-{tier}"),
+    ]
+
+
+def run(cases: list[str], tier: str, out: Path, jobs: int) -> None:
+    out.mkdir(parents=True, exist_ok=True)
+    pending = list(cases)
+    active: list[tuple[str, subprocess.Popen, float]] = []
+    while pending or active:
+        while pending and len(active) < jobs:
+            case = pending.pop(0)
+            run_dir = out / f"{case}-{tier}"
+            run_dir.mkdir(parents=True, exist_ok=True)
+            (out / f"{case}-{tier}.scene.json").write_text(
+                json.dumps(CASES[case]["scene"], indent=1) + "\n"
+            )
+            argv = command(case, tier, out)
+            meta = {
+                "case": case,
+                "tier": tier,
+                "command": " ".join(argv),
+                "machine": machine(),
+                "started_utc": dt.datetime.now(dt.UTC).isoformat(timespec="seconds"),
+            }
+            (run_dir / "meta.json").write_text(json.dumps(meta, indent=1) + "\n")
+            with open(run_dir / "stdout.json", "w") as so, open(run_dir / "stderr.log", "w") as se:
+                proc = subprocess.Popen(argv, stdout=so, stderr=se, cwd=ROOT)
+            print(f"started {case} ({tier}): {meta['command']}", flush=True)
+            active.append((case, proc, time.perf_counter()))
+        time.sleep(2.0)
+        for item in list(active):
+            case, proc, t0 = item
+            if proc.poll() is not None:
+                active.remove(item)
+                print(f"{case}: exit {proc.returncode} after {time.perf_counter() - t0:.0f} s")
+
+
+def load_runs(out: Path) -> list[dict]:
+    """Every run directory under `out` with its result (None while running or failed)."""
+    runs = []
+    for run_dir in sorted(p for p in out.iterdir() if p.is_dir()):
+        meta_path = run_dir / "meta.json"
+        meta = json.loads(meta_path.read_text()) if meta_path.exists() else {}
+        case, _, tier = run_dir.name.rpartition("-")
+        case = case.replace("a2024-v", "a2024-")  # the first A2024 runs, started by hand
+        if case not in CASES:
+            continue
+        result = None
+        text = (
+            (run_dir / "stdout.json").read_text().strip()
+            if (run_dir / "stdout.json").exists()
+            else ""
+        )
+        if text:
+            result = json.loads(text.splitlines()[-1])
+        progress = ""
+        if (run_dir / "stderr.log").exists():
+            lines = [ln for ln in (run_dir / "stderr.log").read_text().splitlines() if "%" in ln]
+            progress = lines[-1].strip() if lines else ""
+        runs.append(
+            {"case": case, "tier": tier, "meta": meta, "result": result, "progress": progress}
+        )
+    seen = {r["case"] for r in runs}
+    for case in CASES:
+        if case not in seen:
+            runs.append({"case": case, "tier": "—", "meta": {}, "result": None, "progress": ""})
+    order = list(CASES)
+    return sorted(runs, key=lambda r: (order.index(r["case"]), r["tier"]))
+
+
+def _f(v, spec=".3g") -> str:
+    return "—" if v is None else format(v, spec)
+
+
+def _done(r: dict) -> bool:
+    return r["result"] is not None and "forces" in r["result"]
+
+
+def table_rows(runs: list[dict]) -> list[list[str]]:
+    rows = []
+    for r in runs:
+        spec, res = CASES[r["case"]], r["result"]
+        cut = spec["scene"]["cut"]
+        label = [
+            r["case"],
+            r["tier"],
+            f"{cut['speed_m_min']}",
+            f"{cut['uncut_chip_thickness_mm']}",
+            f"{spec['scene']['tool']['rake_deg']}",
+            f"{cut['length_mm']}",
+        ]
+        if not _done(r):
+            status = res.get("status") if res else "not finished"
+            if not r["meta"] and not r["progress"]:
+                status = "not run"
+            rows.append(
+                label
+                + [f"**{status}**" + (f" ({r['progress']})" if r["progress"] else "")]
+                + [""] * 10
+            )
+            continue
+        f, c, s, h = res["forces"], res["chip"], res["surface"], res["health"]
+        meas = spec.get("measured_n")
+        err = "—"
+        if meas is not None and f["fc_n"] is not None:
+            err = f"**{100.0 * (f['fc_n'] - meas) / meas:+.1f} %** (meas. {meas:.0f} N)"
+            ref = spec.get("lsdyna_n")
+            if ref is not None:
+                err += f"; vs LS-DYNA SPH {ref:.0f} N: {100.0 * (f['fc_n'] - ref) / ref:+.1f} %"
+        rows.append(
+            label
+            + [
+                f"{_f(f['fc_n'], '.1f')}",
+                f"{_f(f['fc_n_per_mm'], '.1f')} ± {_f(f['fc_std_n_per_mm'], '.1f')}",
+                err,
+                f"{_f(f['ft_n_per_mm'], '.1f')}",
+                "yes" if f.get("settled") else "**no**",
+                f"{_f(c['thickness_mm'], '.3f')}",
+                f"{_f(c['compression_ratio'], '.2f')}",
+                f"{_f(s['ra_um'], '.2f')}",
+                f"{_f(res['energy']['balance_error_pct'], '.1f')}",
+                f"{_f(h['wall_s'], '.0f')}",
+            ]
+        )
+    return rows
+
+
+HEADER = [
+    "case",
+    "tier",
+    "v_c m/min",
+    "h_uc mm",
+    "rake °",
+    "cut mm",
+    "F_c N",
+    "F_c N/mm (± std)",
+    "error vs measured",
+    "F_t N/mm",
+    "settled",
+    "chip mm",
+    "λ_h",
+    "Ra µm",
+    "energy err %",
+    "wall s",
+]
+
+
+def linear_fit(x: list[float], y: list[float]) -> dict:
+    n = len(x)
+    mx, my = sum(x) / n, sum(y) / n
+    sxx = sum((a - mx) ** 2 for a in x)
+    sxy = sum((a - mx) * (b - my) for a, b in zip(x, y, strict=True))
+    slope = sxy / sxx
+    intercept = my - slope * mx
+    ss_res = sum((b - (intercept + slope * a)) ** 2 for a, b in zip(x, y, strict=True))
+    ss_tot = sum((b - my) ** 2 for b in y)
+    return {
+        "slope": slope,
+        "intercept": intercept,
+        "r2": 1.0 - ss_res / ss_tot if ss_tot > 0 else math.nan,
+    }
+
+
+def trends(runs: list[dict]) -> list[str]:
+    lines = []
+    by = {(r["case"], r["tier"]): r for r in runs if _done(r)}
+    for tier in sorted({r["tier"] for r in runs}):
+        feed = [by.get((c, tier)) for c in ("ti-h0.05-r0", "ti-h0.10-r0", "ti-h0.15-r0")]
+        feed = [r for r in feed if r is not None]
+        if len(feed) >= 2:
+            x = [CASES[r["case"]]["scene"]["cut"]["uncut_chip_thickness_mm"] for r in feed]
+            y = [r["result"]["forces"]["fc_n_per_mm"] for r in feed]
+            pts = ", ".join(f"{a} mm → {b:.1f} N/mm" for a, b in zip(x, y, strict=True))
+            if len(feed) >= 3:
+                fit = linear_fit(x, y)
+                lines.append(
+                    f"- Ti6Al4V {tier}, F_c against h_uc (rake 0°): {pts}. Least squares "
+                    f"F_c = {fit['intercept']:.1f} + {fit['slope']:.0f}·h_uc N/mm (h_uc in mm), "
+                    f"R² = {fit['r2']:.4f}; intercept {fit['intercept']:.1f} N/mm = "
+                    f"{100 * fit['intercept'] / y[-1]:.0f} % of F_c at {x[-1]} mm."
+                )
+            else:
+                lines.append(f"- Ti6Al4V {tier}, F_c against h_uc: only {pts} (no fit).")
+        rake = [by.get((c, tier)) for c in ("ti-h0.10-r0", "ti-h0.10-r7", "ti-h0.10-r15")]
+        rake = [r for r in rake if r is not None]
+        if len(rake) >= 2:
+            pts = [
+                (CASES[r["case"]]["scene"]["tool"]["rake_deg"], r["result"]["surface"]["ra_um"])
+                for r in rake
+            ]
+            ra = [b for _, b in pts if b is not None]
+            falling = len(ra) == len(pts) and all(b < a for a, b in zip(ra, ra[1:], strict=False))
+            lines.append(
+                f"- Ti6Al4V {tier}, Ra against rake (h_uc 0.1 mm): "
+                + ", ".join(f"{a}° → {_f(b, '.2f')} µm" for a, b in pts)
+                + f": {'falls monotonically' if falling else 'does **not** fall monotonically'} "
+                "with rake."
+            )
+    return lines
+
+
+def markdown(runs: list[dict]) -> str:
+    rows = table_rows(runs)
+    out = ["| " + " | ".join(HEADER) + " |", "|" + "---|" * len(HEADER)]
+    out += ["| " + " | ".join(row) + " |" for row in rows]
+    out += ["", *trends(runs), ""]
+    cmds = [
+        f"- `{r['case']}` ({r['tier']}): `{r['meta'].get('command', '?').replace(str(ROOT) + '/', '')}` — started "
+        f"{r['meta'].get('started_utc', '?')} on {r['meta'].get('machine', '?')}"
+        + (f"; {r['meta']['note']}" if r["meta"].get("note") else "")
+        for r in runs
+        if r["meta"]
+    ]
+    out += ["Commands (each run in its own process):", "", *cmds, ""]
+    return "\n".join(out)
+
+
+def write_markdown(path: Path, text: str) -> None:
+    doc = path.read_text() if path.exists() else f"{BEGIN}\n{END}\n"
+    if BEGIN not in doc or END not in doc:
+        doc += f"\n{BEGIN}\n{END}\n"
+    head, rest = doc.split(BEGIN, 1)
+    _, tail = rest.split(END, 1)
+    path.write_text(f"{head}{BEGIN}\n{text}\n{END}{tail}")
+
+
+def main(argv: list[str] | None = None) -> int:
+    p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawTextHelpFormatter)
+    sub = p.add_subparsers(dest="cmd", required=True)
+    pr = sub.add_parser("run", help="run cases")
+    pr.add_argument("cases", nargs="*", help="case names or groups: a2024, ti-feed, ti-rake, all")
+    pr.add_argument("--tier", default="draft", choices=["draft", "standard", "fine"])
+    pr.add_argument("--jobs", type=int, default=1)
+    pr.add_argument("--out", type=Path, default=DEFAULT_OUT)
+    pt = sub.add_parser("table", help="tabulate finished runs")
+    pt.add_argument("--out", type=Path, default=DEFAULT_OUT)
+    pt.add_argument("--markdown", type=Path, default=None)
+    sub.add_parser("list", help="list cases")
+    args = p.parse_args(argv)
+    if args.cmd == "list":
+        for name, spec in CASES.items():
+            print(f"{name:14s} [{spec['group']}] {json.dumps(spec['scene'])}")
+        return 0
+    if args.cmd == "run":
+        run(expand(args.cases), args.tier, args.out, args.jobs)
+        return 0
+    runs = load_runs(args.out)
+    text = markdown(runs)
+    print(text)
+    if args.markdown:
+        write_markdown(args.markdown, text)
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
