@@ -5,9 +5,11 @@ chip and lie on the machined stretch between the tool's final edge and its start
 h_uc + edge radius behind the final edge (the flank contact and elastic spring-back zone) and
 one h_uc at the entry end (the entry transient); a cut too short for that (under 4 dx left)
 keeps the whole stretch from half a dx behind the final edge to the entry end. In bins of width dx along x the profile
-height is the top envelope: the top face (centre + dx/2) of the highest free-surface particle
-in the bin (of the highest particle where none is flagged), so an undisturbed lattice whose
-top cells end at the cut line lies exactly on the nominal line.
+height is the top envelope: the top face (centre + dx/2) of the highest particle in the bin —
+a free-surface particle by construction. (The state's `free_surface` flag is not used: it also
+marks the bottom and any interior particle with a thin support, and the highest *flagged*
+particle of a bin can lie deep below the surface.) An undisturbed lattice whose top cells end
+at the cut line lies exactly on the nominal line.
 
 ISO 4287 with a least-squares mean line z_m(x) = a + b x over the evaluation length:
 Ra = mean |z − z_m|, Rq = sqrt(mean (z − z_m)²), and Rz = mean over five equal sampling
@@ -38,7 +40,6 @@ def surface_profile(
     x = np.asarray(state["x_m"], dtype=np.float64)
     y = np.asarray(state["y_m"], dtype=np.float64)
     y0 = np.asarray(state["y0_m"], dtype=np.float64)
-    free = np.asarray(state.get("free_surface", np.ones(x.size, dtype=bool)), dtype=bool)
     tip = geometry["tool_tip_x_m"]
     start = min(
         geometry.get("tool_start_x_m", geometry["workpiece_x_max_m"]), geometry["workpiece_x_max_m"]
@@ -53,12 +54,9 @@ def surface_profile(
         return np.empty(0), np.empty(0)
     n_bins = max(1, int(np.floor((hi - lo) / dx)))
     k = np.minimum(((x - lo) / dx).astype(np.int64), n_bins - 1)
-    z_all = np.full(n_bins, -np.inf)
-    z_free = np.full(n_bins, -np.inf)
-    np.maximum.at(z_all, k[base], y[base])
-    flagged = base & free
-    np.maximum.at(z_free, k[flagged], y[flagged])
-    z = np.where(np.isfinite(z_free), z_free, z_all) + 0.5 * dx
+    z = np.full(n_bins, -np.inf)
+    np.maximum.at(z, k[base], y[base])
+    z += 0.5 * dx
     keep = np.isfinite(z)
     centres = lo + (np.arange(n_bins) + 0.5) * dx
     return centres[keep], z[keep]

@@ -136,3 +136,13 @@ def test_no_surface_gives_none_not_nan():
     )
     assert surface["ra_um"] is None and "no machined surface" in surface["note"]
     assert profile["x_mm"].size == 0
+
+
+def test_envelope_ignores_deep_free_surface_flags():
+    """A bin whose top particle is not flagged but whose bottom row is must not read deep."""
+    state, geometry = machined_state(amplitude=0.0)
+    state["free_surface"] = state["y0_m"] < 5e-6  # only the bottom row flagged
+    surface, profile = surface_metrics(
+        state, geometry, np.zeros(state["x_m"].size, bool), 30e-6, {"outlier_rule_um": 0.5}
+    )
+    assert np.allclose(profile["y_um"], 0.0) and surface["ra_um"] == pytest.approx(0.0, abs=1e-9)
