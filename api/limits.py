@@ -21,6 +21,8 @@ SERVER_DB_CONCURRENCY = 24
 POOL_SIZE = 10
 POOL_OVERFLOW = 30  # POOL_SIZE + POOL_OVERFLOW > every concurrency limit above
 POOL_TIMEOUT_S = 60
+# liveness is answered even when every slot is taken (a monitor must not see a full queue)
+UNQUEUED_PATHS = frozenset({"/health", "/api/v1/health"})
 
 
 def concurrency_for(database_url: str) -> int:
@@ -101,7 +103,7 @@ class ConcurrencyLimit:
         self._semaphore: asyncio.Semaphore | None = None
 
     async def __call__(self, scope: dict, receive: Any, send: Any) -> None:
-        if scope["type"] != "http":
+        if scope["type"] != "http" or scope.get("path") in UNQUEUED_PATHS:
             await self.app(scope, receive, send)
             return
         if self._semaphore is None:  # created in the server's event loop

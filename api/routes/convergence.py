@@ -9,6 +9,7 @@ the answer is a 422 that points to `kerf convergence` (docs/accuracy.md).
 from __future__ import annotations
 
 import base64
+import threading
 from typing import Any
 
 from fastapi import APIRouter
@@ -22,6 +23,9 @@ router = APIRouter(prefix="/convergence", tags=["convergence"])
 
 MAX_PARTICLES_SYNC = 5_000
 MAX_RESOLUTIONS = 5
+# One study at a time per API process: each holds a request slot (api/limits.py) for minutes,
+# and a handful of them would otherwise stall every other request, /health included.
+_ONE_AT_A_TIME = threading.Semaphore(1)
 
 
 class ConvergenceIn(Body):
@@ -34,6 +38,12 @@ class ConvergenceIn(Body):
 def run_convergence(body: ConvergenceIn) -> dict[str, Any]:
     from solver.convergence import convergence_study
 
+    if not _ONE_AT_A_TIME.acquire(blocking=False):
+        raise ApiError(
+            429,
+            "convergence: a convergence study is already running in this server; try again "
+            "when it is done, or use `kerf convergence SCENE.json`",
+        )
     try:
         study = convergence_study(body.scene, body.ppc, max_particles=MAX_PARTICLES_SYNC)
     except Exception as exc:
@@ -44,6 +54,8 @@ def run_convergence(body: ConvergenceIn) -> dict[str, Any]:
                 "particles): use `kerf convergence SCENE.json` for larger scenes",
             ) from exc
         raise
+    finally:
+        _ONE_AT_A_TIME.release()
     out = study.to_dict()
     if body.plot:
         from api.convergence_plot import error_time_png
