@@ -13,8 +13,10 @@ columns 1, 2, 4, 8, 16), for q = 3 the L9 columns a, b, ab, ab^2 and the L27 bas
 
 Mixed 2/4-level arrays merge three 2-level columns i, j, i XOR j of L8/L16/L32 into one 4-level
 column (levels (1,1)->1, (1,2)->2, (2,1)->3, (2,2)->4 of columns i, j; Phadke 1989, Sect. 7.6).
-The non-generated arrays (L12, L18, L36, L50, L54) are read from ``doe/arrays/*.csv`` (see
-``doe/arrays/construct.py`` for how they were built).
+The non-generated arrays (L12, L18, L36, L50, L54) are read from ``doe/arrays/*.csv``. The two
+L36 tables are Taguchi's published ones (sources in the CSV headers); L12 and L18 are typed from
+Taguchi's tables; L50 and L54 are difference-scheme constructions (``doe/arrays/construct.py``),
+orthogonal but not in Taguchi's column order for certain (no orthogonal public copy of his tables found).
 """
 
 from __future__ import annotations
@@ -131,18 +133,21 @@ def _merge(rows2: np.ndarray, groups: list[tuple[int, int, int]], keep_first: li
 
 # Phadke (1989), Sect. 7.6: the five disjoint column triples of L16(2^15) that give L16(4^5)
 L16_MERGE_GROUPS = [(1, 2, 3), (4, 8, 12), (5, 10, 15), (6, 11, 13), (7, 9, 14)]
-# Nine pairwise disjoint triples (lines of PG(4, 2)) of L32(2^31) avoiding column 1: the first
-# such set in lexicographic order, found by search; 9 is the largest partial spread possible.
+# Taguchi's L32(2^1 4^9): column 1 of L32(2^31), then nine 4-level columns merged from these
+# pairwise disjoint triples (lines of PG(4, 2)); columns 3, 5, 7 are left out. Read off the
+# published table (RishabhhGupta26/TaguchiApp, taguchi_advanced_analyzer.py, commit 6692c445,
+# "L32 (2-level * 1-factor, 4-level * 9-factor)"; a second public copy agrees): each 4-level
+# column c gives the pair (c in {1, 2}, c in {1, 3}), which is a pair of L32 columns.
 L32_MERGE_GROUPS = [
     (2, 4, 6),
-    (3, 8, 11),
-    (5, 16, 21),
-    (7, 24, 31),
-    (9, 18, 27),
+    (8, 16, 24),
+    (9, 19, 26),
     (10, 20, 30),
+    (11, 23, 28),
     (12, 17, 29),
-    (13, 23, 26),
-    (15, 19, 28),
+    (13, 18, 31),
+    (14, 21, 27),
+    (15, 22, 25),
 ]
 
 _GENERATED = {  # name: (q, k)

@@ -169,10 +169,58 @@ def test_tabulated_csvs_are_reproducible():
     spec.loader.exec_module(construct)
     built = construct.build()
     for stem, rows in built.items():
+        if (
+            stem in construct.SOURCED
+        ):  # replaced by a published table; the fallback stays orthogonal
+            assert strength2_violations(rows) == [], stem
+            continue
         stored = np.loadtxt(path.parent / f"{stem}.csv", delimiter=",", dtype=int)
         assert np.array_equal(stored, rows), stem
     assert construct.is_difference_scheme(construct.parse(construct.D12_3), 3)
     assert not construct.is_difference_scheme(np.array([[0, 0], [0, 1], [0, 1]]), 3)
+
+
+# Rows pinned against the published tables the CSVs / merge groups were taken from:
+# RishabhhGupta26/TaguchiApp, taguchi_advanced_analyzer.py (commit 6692c445), oa_builtin().
+PUBLISHED_ROWS = {
+    "L36(2^11 3^12)": {
+        4: "11111222222 111122223333",
+        7: "11222111222 112312331223",
+        19: "21221122121 121333122123",
+        35: "22112121221 212313123312",
+    },
+    "L36(2^3 3^13)": {
+        4: "1221 111122223333",
+        13: "1112 123132133212",
+        36: "2213 323121231123",
+    },
+    "L32(2^1 4^9)": {
+        2: "1122222222",
+        6: "1222114433",
+        13: "1412433421",
+        17: "2114142323",
+        32: "2442131342",
+    },
+}
+
+
+@pytest.mark.parametrize("name", sorted(PUBLISHED_ROWS))
+def test_arrays_match_the_published_tables(name):
+    rows = doe.get_array(name).rows
+    for run, text in PUBLISHED_ROWS[name].items():
+        assert rows[run - 1].tolist() == [int(c) for c in text.replace(" ", "")], (name, run)
+
+
+def test_L36_structure_of_taguchis_tables():
+    a = doe.get_array("L36(2^11 3^12)").rows
+    b = doe.get_array("L36(2^3 3^13)").rows
+    assert np.array_equal(a[:, :11], np.repeat(doe.get_array("L12").rows, 3, axis=0))
+    assert np.array_equal(a[:, 11:], b[:, 4:])  # the two L36 share their 3-level columns
+    assert list(b[:, 3]) == [1] * 12 + [2] * 12 + [3] * 12
+    # run 36 (a typo in the source) is the only completion of runs 1-35 with balanced columns
+    for j in range(a.shape[1]):
+        counts = np.bincount(a[:35, j], minlength=4)[1 : a[:, j].max() + 1]
+        assert a[35, j] == int(np.argmin(counts)) + 1
 
 
 def test_lookup_by_name_and_label():
