@@ -193,7 +193,14 @@ def load_runs(out: Path) -> list[dict]:
             lines = [ln for ln in (run_dir / "stderr.log").read_text().splitlines() if "%" in ln]
             progress = lines[-1].strip() if lines else ""
         runs.append(
-            {"case": case, "tier": tier, "meta": meta, "result": result, "progress": progress}
+            {
+                "case": case,
+                "tier": tier,
+                "meta": meta,
+                "result": result,
+                "progress": progress,
+                "dir": run_dir,
+            }
         )
     seen = {r["case"] for r in runs}
     for case in CASES:
@@ -201,6 +208,24 @@ def load_runs(out: Path) -> list[dict]:
             runs.append({"case": case, "tier": "—", "meta": {}, "result": None, "progress": ""})
     order = list(CASES)
     return sorted(runs, key=lambda r: (order.index(r["case"]), r["tier"]))
+
+
+def window_drift_pct(run_dir: Path, window: list) -> float | None:
+    """(mean F_c over the window's second half − over its first half) / window mean, in %."""
+    path = run_dir / "forces.csv"
+    if not path.exists() or window[0] is None:
+        return None
+    rows = [ln.split(",") for ln in path.read_text().splitlines()[1:] if ln.strip()]
+    t = [float(r[0]) for r in rows]
+    fc = [float(r[1]) for r in rows]
+    t0, t1 = window
+    mid = 0.5 * (t0 + t1)
+    first = [f for a, f in zip(t, fc, strict=True) if t0 <= a < mid and math.isfinite(f)]
+    second = [f for a, f in zip(t, fc, strict=True) if mid <= a <= t1 and math.isfinite(f)]
+    if not first or not second:
+        return None
+    mean = (sum(first) + sum(second)) / (len(first) + len(second))
+    return 100.0 * (sum(second) / len(second) - sum(first) / len(first)) / mean
 
 
 def _f(v, spec=".3g") -> str:
@@ -249,7 +274,9 @@ def table_rows(runs: list[dict]) -> list[list[str]]:
                 f"{_f(f['fc_n_per_mm'], '.1f')} ± {_f(f['fc_std_n_per_mm'], '.1f')}",
                 err,
                 f"{_f(f['ft_n_per_mm'], '.1f')}",
-                "yes" if f.get("settled") else "**no**",
+                ("yes" if f.get("settled") else "**no**")
+                + f" ({f.get('samples_in_window')} samples, drift "
+                + f"{_f(window_drift_pct(r['dir'], f['steady_window_s']), '+.1f')} %)",
                 f"{_f(c['thickness_mm'], '.3f')}",
                 f"{_f(c['compression_ratio'], '.2f')}",
                 f"{_f(s['ra_um'], '.2f')}",
@@ -271,7 +298,7 @@ HEADER = [
     "F_c N/mm (± std)",
     "error vs measured",
     "F_t N/mm",
-    "settled",
+    "settled (window drift)",
     "chip mm",
     "λ_h",
     "Ra µm",
