@@ -52,8 +52,9 @@ def stability(paths: list[str]) -> str:
                 if o.get("dt_min_s") is not None
                 else "—"
             )
+            probes = o.get("probes", "").replace("|", r"\|")
             rows.append(
-                f"| {o['name']} | {o.get('probes', '')} | **{o['outcome']}** "
+                f"| {o['name']} | {probes} | **{o['outcome']}** "
                 f"| {_f(o['energy_error_pct'], '+.2f')} | {dt} | {_f(o['steps'], 'd')} "
                 f"| {_f(o['particles'], 'd')} | {_f(o['wall_s'], '.1f')} "
                 f"| {_f(o['fc_n_per_mm'], '.1f')} | {o.get('reason') or ''} |"

@@ -23,10 +23,10 @@ from typing import Any
 from solver.errors import CardError, InstabilityError, SceneError
 from solver.scene import apply_parameters, load_scene
 
-# The bound on |energy balance error| a completed run must meet. Chosen from the measured
-# ledgers of docs/stability.md (the worst completed scene there, rounded up), not a guess
-# about what the scheme "should" do.
-ENERGY_BOUND_PCT = 25.0
+# The bound on |energy balance error| a completed run must meet. From the measured ledgers
+# of docs/stability.md: every completed suite scene at ppc 4 / 0.05 mm lies within −0.6 to
+# −1.7 %; 5 % leaves room for other resolutions while still catching a broken ledger.
+ENERGY_BOUND_PCT = 5.0
 
 # Test-size base: ppc 4 (the floor), the shortest cut the validator accepts.
 SMALL = {"resolution.particles_per_chip": 4, "cut.length_mm": 0.05}

@@ -14,6 +14,7 @@ from pathlib import Path
 import numpy as np
 
 from solver.json_safe import json_safe
+from solver.outputs.accuracy import tier_accuracy
 from solver.outputs.chip import chip_mask, chip_metrics
 from solver.outputs.energy import energy_ledger
 from solver.outputs.forces import steady_forces
@@ -108,6 +109,7 @@ def build_result(scene, state: dict, geometry: dict, record: dict) -> RunResult:
         profile=profile,
         snapshots=snapshots,
         vtk=vtk,
+        extra={"accuracy": tier_accuracy(scene.tier)},
     )
 
 

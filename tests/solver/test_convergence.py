@@ -155,3 +155,15 @@ def test_an_implausible_order_is_kept_but_flagged():
     assert r.order == pytest.approx(6.0, rel=1e-8)
     assert "asymptotic" in r.reason
     assert observed_order(dx, [100 + h**2 for h in dx]).reason is None
+
+
+def test_every_tier_figure_is_measured_or_says_it_is_not():
+    from solver.outputs.accuracy import TIER_EXPECTED_ERROR, tier_accuracy
+    from solver.scene_fields import TIERS
+
+    assert set(TIER_EXPECTED_ERROR) == set(TIERS)
+    for tier in TIERS:
+        a = tier_accuracy(tier)
+        value, basis = a["expected_fc_error_pct"], a["basis"]
+        assert ("docs/accuracy.md" in basis) if value is not None else ("not measured" in basis)
+    assert tier_accuracy("custom")["expected_fc_error_pct"] is None

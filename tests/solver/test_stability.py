@@ -27,9 +27,16 @@ REFUSED = {
     "a2024_conduction": "physics.thermal",
 }
 
-# Measured outcomes of the runnable scenes (bench/stability.py, docs/stability.md). A scene
-# not yet measured there is held to "not nonsense" only.
-MEASURED: dict[str, str] = {}
+# Measured outcomes of the runnable scenes (bench/stability.py at this same size, ppc 4 and a
+# 0.05 mm cut; docs/stability.md). A scene not measured there is held to "not nonsense" only.
+MEASURED: dict[str, str] = {
+    name: "completed"
+    for name in (
+        "baseline_ppc4", "speed_1000", "rake_minus20", "rake_plus30", "ploughing_r100",
+        "mu_0", "mu_1", "aisi4340", "ofhc_copper", "a2024_damage_off", "a2024_damage_on",
+        "copper_conduction",
+    )
+}  # fmt: skip
 
 
 @pytest.mark.parametrize("name", sorted(REFUSED))

@@ -3,6 +3,7 @@
 
 import { purge } from "./charts.js";
 import { clear, errorBox, h } from "./ui.js";
+import { renderConvergence } from "./views/convergence.js";
 import { renderRun } from "./views/run.js";
 import { renderSchedules } from "./views/schedules.js";
 import { renderStudy } from "./views/study.js";
@@ -16,6 +17,7 @@ const ROUTES = [
   [/^#\/studies\/([^/]+)(?:\/(runs|data|results))?\/?$/, (root, m) => renderStudy(root, decodeURIComponent(m[1]), m[2]), "studies"],
   [/^#\/runs\/([^/]+)\/?$/, (root, m) => renderRun(root, decodeURIComponent(m[1])), "studies"],
   [/^#\/schedules\/?$/, (root) => renderSchedules(root), "schedules"],
+  [/^#\/convergence\/?$/, (root) => renderConvergence(root), "convergence"],
 ];
 
 let cleanup = null;
