@@ -134,6 +134,7 @@ class Supervisor:
                 stderr=subprocess.STDOUT,
                 stdin=subprocess.DEVNULL,
                 start_new_session=True,  # Ctrl-C on `kerf serve` is handled by stop()
+                preexec_fn=_die_with_parent,
             )
         child.started_at = time.monotonic()
         log.info("started %s (pid %s)", child.name, child.process.pid)
@@ -180,6 +181,23 @@ class Supervisor:
 
     def __exit__(self, *exc: object) -> None:
         self.stop()
+
+
+def _die_with_parent() -> None:
+    """In the child, before exec: SIGTERM it when `kerf serve` dies, even by SIGKILL (Linux).
+
+    Without it a SIGKILLed `kerf serve` leaves its workers running in their own sessions,
+    and the next `kerf serve` runs beside them.
+    """
+    if not sys.platform.startswith("linux"):
+        return
+    try:
+        import ctypes
+
+        PR_SET_PDEATHSIG = 1
+        ctypes.CDLL(None, use_errno=True).prctl(PR_SET_PDEATHSIG, signal.SIGTERM)
+    except Exception:  # best effort: stop() still ends them on a normal shutdown
+        pass
 
 
 def _signal(process: subprocess.Popen, sig: int) -> None:

@@ -3,6 +3,10 @@ stopped with SIGTERM in the middle of a study and started again on the same data
 
 from __future__ import annotations
 
+import os
+import signal
+from pathlib import Path
+
 import httpx
 import pytest
 from reliability_helpers import (
@@ -60,3 +64,50 @@ def test_kerf_serve_stopped_and_started_mid_study(tmp_path) -> None:
         for p in (first, second):
             if p is not None and p.alive():
                 p.kill_group()
+
+
+def _children_of(pid: int) -> set[int]:
+    found = set()
+    for entry in Path("/proc").iterdir():
+        if entry.name.isdigit():
+            try:
+                stat = (entry / "stat").read_text()
+            except OSError:
+                continue
+            fields = stat.rsplit(")", 1)[1].split()
+            if int(fields[1]) == pid and fields[0] != "Z":
+                found.add(int(entry.name))
+    return found
+
+
+def _alive(pid: int) -> bool:
+    try:
+        return Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0] != "Z"
+    except OSError:
+        return False
+
+
+def test_kerf_serve_sigkilled_leaves_no_orphan_workers(tmp_path) -> None:
+    """`kerf serve` killed with SIGKILL: its worker processes (own sessions) get SIGTERM from
+    the kernel (PR_SET_PDEATHSIG) and exit, instead of running on beside the next serve."""
+    env = kerf_env(data_dir=tmp_path / "kerf-data", **FAULT_SETTINGS)
+    port = free_port()
+    serve = kerf_serve("serve", env, tmp_path / "logs", port)
+    children: set[int] = set()
+    try:
+        wait_healthy(f"http://127.0.0.1:{port}", serve)
+        # one solver worker and the maintenance worker (KERF_WORKERS=1)
+        children = wait_for(
+            lambda: len(c := _children_of(serve.pid)) >= 2 and c, 60, "the worker processes"
+        )
+        serve.kill()
+        wait_for(
+            lambda: not any(_alive(p) for p in children),
+            120,
+            "the workers to exit after kerf serve was SIGKILLed",
+            logs=serve.log,
+        )
+    finally:
+        for pid in children:
+            if _alive(pid):
+                os.kill(pid, signal.SIGKILL)
