@@ -228,6 +228,28 @@ def window_drift_pct(run_dir: Path, window: list) -> float | None:
     return 100.0 * (sum(second) / len(second) - sum(first) / len(first)) / mean
 
 
+def ra_reevaluated(run_dir: Path, h_uc_mm: float) -> tuple[float | None, int]:
+    """(ISO 4287 Ra in µm, points dropped) of `surface.csv` without points lying more than
+    h_uc below the nominal line. Before commit 9407f86 the profile took the highest
+    *free-surface-flagged* particle of each bin, and the flag also marks the workpiece's
+    bottom row, so a bin whose top particle was not flagged reported the bottom row
+    (y ≈ −(H − dx) relative to the cut line); this drops those points and refits the
+    least-squares mean line. For runs after that commit nothing is dropped."""
+    path = run_dir / "surface.csv"
+    if not path.exists():
+        return None, 0
+    rows = [ln.split(",") for ln in path.read_text().splitlines()[1:] if ln.strip()]
+    pts = [(float(r[0]), float(r[1])) for r in rows]
+    kept = [(x, z) for x, z in pts if z >= -1000.0 * h_uc_mm]
+    if len(kept) < 2:
+        return None, len(pts) - len(kept)
+    x = [a for a, _ in kept]
+    z = [b for _, b in kept]
+    fit = linear_fit(x, z)
+    ra = sum(abs(b - (fit["intercept"] + fit["slope"] * a)) for a, b in kept) / len(kept)
+    return ra, len(pts) - len(kept)
+
+
 def _f(v, spec=".3g") -> str:
     return "—" if v is None else format(v, spec)
 
@@ -280,6 +302,10 @@ def table_rows(runs: list[dict]) -> list[list[str]]:
                 f"{_f(c['thickness_mm'], '.3f')}",
                 f"{_f(c['compression_ratio'], '.2f')}",
                 f"{_f(s['ra_um'], '.2f')}",
+                "{} ({} dropped)".format(
+                    _f(ra_reevaluated(r["dir"], cut["uncut_chip_thickness_mm"])[0], ".2f"),
+                    ra_reevaluated(r["dir"], cut["uncut_chip_thickness_mm"])[1],
+                ),
                 f"{_f(res['energy']['balance_error_pct'], '.1f')}",
                 f"{_f(h['wall_s'], '.0f')}",
             ]
@@ -301,7 +327,8 @@ HEADER = [
     "settled (window drift)",
     "chip mm",
     "λ_h",
-    "Ra µm",
+    "Ra µm (solver)",
+    "Ra µm (re-evaluated)",
     "energy err %",
     "wall s",
 ]
@@ -347,13 +374,16 @@ def trends(runs: list[dict]) -> list[str]:
         rake = [r for r in rake if r is not None]
         if len(rake) >= 2:
             pts = [
-                (CASES[r["case"]]["scene"]["tool"]["rake_deg"], r["result"]["surface"]["ra_um"])
+                (
+                    CASES[r["case"]]["scene"]["tool"]["rake_deg"],
+                    ra_reevaluated(r["dir"], 0.1)[0],
+                )
                 for r in rake
             ]
             ra = [b for _, b in pts if b is not None]
             falling = len(ra) == len(pts) and all(b < a for a, b in zip(ra, ra[1:], strict=False))
             lines.append(
-                f"- Ti6Al4V {tier}, Ra against rake (h_uc 0.1 mm): "
+                f"- Ti6Al4V {tier}, Ra (re-evaluated) against rake (h_uc 0.1 mm): "
                 + ", ".join(f"{a}° → {_f(b, '.2f')} µm" for a, b in pts)
                 + f": {'falls monotonically' if falling else 'does **not** fall monotonically'} "
                 "with rake."
