@@ -4,9 +4,9 @@ The figures are measured, not assumed: each is the |F_c| difference of that tier
 particles-per-chip against the finest run of the convergence benchmark named in `basis`
 (bench/convergence.py; the tables are in docs/accuracy.md). Where no run of the tier was made
 or no finer run exists to compare it with, the figure is None and `basis` says so. These were
-measured on short cuts (0.05–0.2 mm, entry transients): for A2024 no Richardson extrapolate
-exists (the differences oscillate) and the figure is the observed spread against the finest
-run, a lower bound on the discretisation error rather than a bound above it.
+measured on short cuts (0.05–0.2 mm, entry transients) where no Richardson extrapolate exists
+(the differences oscillate): the figure is the observed spread against the finest run, a
+lower bound on the discretisation error rather than a bound above it.
 """
 
 from __future__ import annotations
@@ -16,8 +16,8 @@ TIER_EXPECTED_ERROR: dict[str, tuple[float | None, str]] = {
     "draft": (
         6.9,
         "docs/accuracy.md: A2024-T351 (physics.md §8 case, 0.2 mm cut), ppc 6 vs ppc 10 "
-        "(−6.88 %, no Richardson: oscillatory); the default Ti6Al4V scene (0.05 mm cut) gave "
-        "1.35 % against a Richardson extrapolate (p = 1.86 from ppc 5, 6, 7); the larger is kept",
+        "(−6.88 %); the default Ti6Al4V scene (0.05 mm cut) ppc 6 vs ppc 8: −4.45 %; both "
+        "oscillatory (no Richardson); the larger is kept",
     ),
     "standard": (
         None,
