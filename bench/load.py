@@ -52,9 +52,7 @@ PULL_OFF = [  # taguchi.md §6, Yang & El-Haik (2003) Example 14.6
 MEASURED = {
     "name": "load: pull-off force",
     "array": "L9",
-    "factors": [
-        {"name": n, "levels": [1, 2, 3], "column": i + 1} for i, n in enumerate("ABCD")
-    ],
+    "factors": [{"name": n, "levels": [1, 2, 3], "column": i + 1} for i, n in enumerate("ABCD")],
     "response": {"output": "pull_off_force_n", "characteristic": "larger_is_better"},
     "mode": "measured",
     "replicates": 2,
@@ -206,8 +204,14 @@ async def run_load(
         await asyncio.gather(
             *(
                 client_loop(
-                    client, measured_id, simulated_id, start + duration_s, budget, samples,
-                    errors, random.Random(seed),
+                    client,
+                    measured_id,
+                    simulated_id,
+                    start + duration_s,
+                    budget,
+                    samples,
+                    errors,
+                    random.Random(seed),
                 )  # fmt: skip
                 for seed in range(clients)
             )
@@ -266,7 +270,13 @@ def main(argv: list[str] | None = None) -> int:
         measured_id, simulated_id = seed(base, headers)
         report = asyncio.run(
             run_load(
-                base, headers, measured_id, simulated_id, clients, duration, max_requests,
+                base,
+                headers,
+                measured_id,
+                simulated_id,
+                clients,
+                duration,
+                max_requests,
                 args.timeout,
             )  # fmt: skip
         )
@@ -293,8 +303,12 @@ def main(argv: list[str] | None = None) -> int:
         )
         print(f"{'kind':<12} {'requests':>9} {'errors':>7} {'p50 ms':>9} {'p99 ms':>9}")
         for kind, k in report["kinds"].items():
-            print(f"{kind:<12} {k['requests']:>9} {k['errors']:>7} {k['p50_ms']!s:>9} {k['p99_ms']!s:>9}")
-        print(f"{'all':<12} {report['requests']:>9} {report['errors']:>7} {report['p50_ms']!s:>9} {report['p99_ms']!s:>9}")
+            print(
+                f"{kind:<12} {k['requests']:>9} {k['errors']:>7} {k['p50_ms']!s:>9} {k['p99_ms']!s:>9}"
+            )
+        print(
+            f"{'all':<12} {report['requests']:>9} {report['errors']:>7} {report['p50_ms']!s:>9} {report['p99_ms']!s:>9}"
+        )
         print(f"simulated runs done while loaded: {report['simulated_runs_done_during_load']}/4")
     return 0
 
