@@ -86,9 +86,10 @@ def seeded_app(tmp_path_factory):
 
 
 # POST /convergence runs several simulations inside the request (minutes each on this
-# machine, capped at 5000 particles, one at a time): fuzzing it is a run-time test, not an
-# input test. Its input checks are the scene validator's, covered by test_rel_properties.py.
-SKIPPED = {"POST /api/v1/convergence"}
+# machine). Fuzzed with its particle cap set to 1, so that every scene the validator accepts
+# is refused by the cap before any run starts: the route's input handling and error shape are
+# checked here, its runs by tests/solver/test_convergence*.py.
+INPUT_ONLY = {"POST /api/v1/convergence": ("api.routes.convergence.MAX_PARTICLES_SYNC", 1)}
 
 CHECKS = [
     not_a_server_error,
@@ -105,8 +106,6 @@ def test_no_server_error_and_responses_match_the_schema(seeded_app) -> None:
     for result in schema.get_all_operations():
         operation = result.ok()
         operations += 1
-        if operation.label in SKIPPED:
-            continue
 
         @given(case=operation.as_strategy())
         @settings(
@@ -126,7 +125,10 @@ def test_no_server_error_and_responses_match_the_schema(seeded_app) -> None:
 
         started = time.monotonic()
         try:
-            check()
+            with pytest.MonkeyPatch.context() as mp:
+                if operation.label in INPUT_ONLY:
+                    mp.setattr(*INPUT_ONLY[operation.label])
+                check()
         except Exception as exc:  # collect every operation's failure, then report them all
             failures.append(f"{operation.label}: {str(exc)[:1500]}")
         print(f"{operation.label}: {time.monotonic() - started:.1f} s", flush=True)
