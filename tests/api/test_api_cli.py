@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import hashlib
-import importlib.util
 
 import pytest
 from sqlalchemy import create_engine, select
@@ -60,16 +59,13 @@ def test_unknown_command_and_bad_scope_exit_2(fresh_env):
     assert exc.value.code == 2
 
 
-def test_convergence_dispatch(tmp_path, capsys):
-    if importlib.util.find_spec("solver.convergence") is not None:
-        pytest.skip("solver.convergence exists: its own tests cover it")
-    assert main(["convergence", str(tmp_path / "scene.json")]) == 2
-    assert "not available yet" in capsys.readouterr().err
+def test_convergence_dispatch_reaches_the_study(tmp_path, capsys):
+    missing = tmp_path / "nope.json"
+    assert main(["convergence", str(missing)]) == 2
+    assert "nope.json" in capsys.readouterr().err
 
 
 def test_simulate_dispatch_reaches_the_solver(tmp_path, capsys):
-    if importlib.util.find_spec("solver.cli") is None:
-        pytest.skip("solver.cli is not there yet")
     missing = tmp_path / "nope.json"
     code = main(["simulate", str(missing)])
     assert code != 0  # the solver's own refusal of a missing file, not a Kerf crash
