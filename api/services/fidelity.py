@@ -17,6 +17,7 @@ from sqlalchemy.orm import Session
 from api.errors import ApiError
 from api.schemas import StudyIn
 from api.services import analysis, launch, studies
+from api.services.serialize import factor_body
 from db.models import Study
 from db.settings import Settings
 
@@ -53,16 +54,7 @@ def _copy_request(study: Study, tier: str) -> StudyIn:
     return StudyIn(
         name=f"{study.name} [fidelity {tier}]"[:200],
         array=study.array,
-        factors=[
-            {
-                "name": f.name,
-                "levels": list(f.levels),
-                "unit": f.unit,
-                "parameter": f.parameter,
-                "column": f.column,
-            }
-            for f in study.factors
-        ],
+        factors=[factor_body(f) for f in study.factors],
         interactions=[tuple(i) for i in (study.interactions or [])],
         response={"output": study.response_output, "characteristic": study.response_characteristic},
         mode="simulated",

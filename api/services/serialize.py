@@ -69,16 +69,7 @@ def study_body(study: Study, confirmation: dict[str, Any] | None = None) -> dict
     design = study.design or {}
     body.update(
         {
-            "factors": [
-                {
-                    "name": f.name,
-                    "levels": list(f.levels),
-                    "unit": f.unit,
-                    "parameter": f.parameter,
-                    "column": f.column,
-                }
-                for f in study.factors
-            ],
+            "factors": [factor_body(f) for f in study.factors],
             "interactions": [list(p) for p in (study.interactions or [])],
             "interaction_columns": design.get("interaction_columns", {}),
             "reason": design.get("reason"),
@@ -97,3 +88,14 @@ def study_body(study: Study, confirmation: dict[str, Any] | None = None) -> dict
         }
     )
     return body
+
+
+def factor_body(factor: Any) -> dict[str, Any]:
+    """A study factor as the POST /studies body spells it."""
+    return {
+        "name": factor.name,
+        "levels": list(factor.levels),
+        "unit": factor.unit,
+        "parameter": factor.parameter,
+        "column": factor.column,
+    }

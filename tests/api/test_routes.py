@@ -371,3 +371,22 @@ def test_confirmation_of_a_simulated_study_is_queued(launch_client):
     runs = response.json()["runs"]
     assert len(runs) == 1 and runs[0]["status"] == "queued" and runs[0]["number"] == 10
     assert response.json()["confirmation"]["verdict"] == "pending"
+
+
+def test_fidelity_copies_the_study_at_the_other_tier_and_queues_it(launch_client):
+    client = launch_client
+    study = client.post("/api/v1/studies", json=simulated_body()).json()
+    response = client.post(f"/api/v1/studies/{study['id']}/fidelity", json={"tier": "standard"})
+    assert response.status_code == 202, response.text
+    started = response.json()
+    copy_id = started["against_study_id"]
+    assert started["against_tier"] == "standard" and started["queued_count"] == len(study["runs"])
+    copy = client.get(f"/api/v1/studies/{copy_id}").json()
+    assert copy["id"] != study["id"]
+    assert copy["factors"] == study["factors"]
+    assert copy["array"] == study["array"]
+    assert {r["status"] for r in copy["runs"]} == {"queued"}
+    # comparing before the copy has results names what is missing
+    compare = client.get(f"/api/v1/studies/{study['id']}/fidelity", params={"against": copy_id})
+    assert 400 <= compare.status_code < 500, compare.text
+    client.post(f"/api/v1/studies/{copy_id}/cancel")
