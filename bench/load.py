@@ -39,15 +39,14 @@ from urllib.parse import urlparse
 
 import httpx
 
+from doe.datasets import YANG_EL_HAIK_PULL_OFF
+
 REPO_ROOT = Path(__file__).resolve().parent.parent
 HARD_MAX_CLIENTS = 200
 HARD_MAX_DURATION_S = 600.0
 HARD_MAX_REQUESTS = 200_000
 
-PULL_OFF = [  # taguchi.md §6, Yang & El-Haik (2003) Example 14.6
-    [9.5, 20.0], [16.2, 24.2], [16.7, 23.3], [17.4, 23.2], [18.6, 27.5],
-    [16.3, 22.5], [19.1, 24.3], [15.6, 23.2], [19.9, 22.6],
-]  # fmt: skip
+PULL_OFF = [list(run) for run in YANG_EL_HAIK_PULL_OFF]  # taguchi.md §6
 
 MEASURED = {
     "name": "load: pull-off force",

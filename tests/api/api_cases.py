@@ -9,6 +9,7 @@ from __future__ import annotations
 from sqlalchemy import func, select
 
 from db.models import Factor, Observation, Run, Schedule, Study
+from doe.datasets import YANG_EL_HAIK_PULL_OFF
 
 TABLES = (Study, Factor, Run, Observation, Schedule)
 
@@ -19,17 +20,7 @@ def counts(engine) -> dict[str, int]:
         return {t.__tablename__: conn.scalar(select(func.count()).select_from(t)) for t in TABLES}
 
 
-PULL_OFF = [
-    [9.5, 20.0],
-    [16.2, 24.2],
-    [16.7, 23.3],
-    [17.4, 23.2],
-    [18.6, 27.5],
-    [16.3, 22.5],
-    [19.1, 24.3],
-    [15.6, 23.2],
-    [19.9, 22.6],
-]
+PULL_OFF = [list(run) for run in YANG_EL_HAIK_PULL_OFF]  # taguchi.md §6
 
 LEVELS = {"A": [1, 2, 3], "B": [1, 2, 3], "C": [1, 2, 3], "D": [1, 2, 3]}
 

@@ -15,11 +15,9 @@ from scipy import stats
 from statsmodels.stats.anova import anova_lm
 
 import doe
+from doe.datasets import YANG_EL_HAIK_PULL_OFF
 
-OBS = [
-    [9.5, 20.0], [16.2, 24.2], [16.7, 23.3], [17.4, 23.2], [18.6, 27.5], [16.3, 22.5],
-    [19.1, 24.3], [15.6, 23.2], [19.9, 22.6],
-]  # fmt: skip
+OBS = [list(run) for run in YANG_EL_HAIK_PULL_OFF]  # taguchi.md §6
 
 
 def frame(design, y, reps=1):

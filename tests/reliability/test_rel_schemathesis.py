@@ -23,6 +23,8 @@ from schemathesis.specs.openapi.checks import (
     response_schema_conformance,
 )
 
+from doe.datasets import YANG_EL_HAIK_PULL_OFF
+
 pytestmark = [pytest.mark.slow]
 
 MEASURED = {
@@ -33,10 +35,7 @@ MEASURED = {
     "mode": "measured",
     "replicates": 2,
 }
-PULL_OFF = [
-    [9.5, 20.0], [16.2, 24.2], [16.7, 23.3], [17.4, 23.2], [18.6, 27.5],
-    [16.3, 22.5], [19.1, 24.3], [15.6, 23.2], [19.9, 22.6],
-]  # fmt: skip
+PULL_OFF = [list(run) for run in YANG_EL_HAIK_PULL_OFF]  # taguchi.md §6
 
 SEEDED: dict[str, list[int]] = {}
 

@@ -13,20 +13,12 @@ import re
 import pytest
 from playwright.sync_api import expect
 
+from doe.datasets import YANG_EL_HAIK_PULL_OFF
+
 pytestmark = pytest.mark.browser
 
 # taguchi.md §6: runs 1..9, noise levels N1, N2
-YANG = [
-    (9.5, 20.0),
-    (16.2, 24.2),
-    (16.7, 23.3),
-    (17.4, 23.2),
-    (18.6, 27.5),
-    (16.3, 22.5),
-    (19.1, 24.3),
-    (15.6, 23.2),
-    (19.9, 22.6),
-]
+YANG = [list(run) for run in YANG_EL_HAIK_PULL_OFF]  # taguchi.md §6
 
 PASTE = """
 (text) => {
