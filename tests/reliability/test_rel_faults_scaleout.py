@@ -95,9 +95,9 @@ def test_worker_sigkilled_mid_run(fresh_scaleout, tmp_path) -> None:
         ledger.dispose()
 
 
-def test_redis_restarted_mid_study(fresh_scaleout, own_redis, tmp_path) -> None:
-    """Redis (no persistence) restarted while a run is running: every queued message is
-    gone; the worker reconnects, the stale queued runs are sent again, the study completes."""
+def _break_a_running_study(fresh_scaleout, tmp_path, what: str, break_it) -> None:
+    """One solver worker and the maintenance beat run an L4 study; `break_it()` runs while a
+    run is running; the study must then finish with every run stored exactly once."""
     settings, values = fresh_scaleout
     env = kerf_env(**values)
     logs = tmp_path / "logs"
@@ -113,55 +113,44 @@ def test_redis_restarted_mid_study(fresh_scaleout, own_redis, tmp_path) -> None:
             interval_s=0.05,
             logs=_logs(beat, worker),
         )
+        break_it(ledger, study_id)
+        wait_for(
+            lambda: ledger.finished(study_id),
+            STUDY_S,
+            f"the study finished after the {what}",
+            logs=_logs(beat, worker),
+        )
+        ledger.assert_complete_once(study_id)
+        assert worker.alive() and beat.alive()
+    finally:
+        _stop_all(beat, worker)
+        ledger.dispose()
+
+
+def test_redis_restarted_mid_study(fresh_scaleout, own_redis, tmp_path) -> None:
+    """Redis (no persistence) restarted while a run is running: every queued message is
+    gone; the worker reconnects, the stale queued runs are sent again, the study completes."""
+
+    def restart_redis(ledger, study_id):
         waiting = [r for r in ledger.runs(study_id) if r["status"] == "queued"]
         own_redis.restart(down_s=2.0)
         client = redis.Redis.from_url(own_redis.url)
         lost = client.llen("kerf")
         client.close()
         assert lost == 0 and waiting, "the restart should have lost the queued messages"
-        wait_for(
-            lambda: ledger.finished(study_id),
-            STUDY_S,
-            "the study finished after the Redis restart",
-            logs=_logs(beat, worker),
-        )
-        ledger.assert_complete_once(study_id)
-        assert worker.alive() and beat.alive()
-    finally:
-        _stop_all(beat, worker)
-        ledger.dispose()
+
+    _break_a_running_study(fresh_scaleout, tmp_path, "Redis restart", restart_redis)
 
 
 def test_postgres_restarted_mid_study(fresh_scaleout, own_postgres, tmp_path) -> None:
     """PostgreSQL restarted (fast shutdown: every connection cut) while a run is running:
     lease renewals and the store fail, the task is retried, the study completes once."""
-    settings, values = fresh_scaleout
-    env = kerf_env(**values)
-    logs = tmp_path / "logs"
-    ledger = Ledger(settings.database_url)
-    beat = maintenance_worker("maintenance", env, logs)
-    worker = kerf_worker("worker", env, logs)
-    try:
-        study_id = _create_and_launch(settings)
-        wait_for(
-            lambda: ledger.running(study_id, min_progress=0.0),
-            START_S,
-            "a run running with progress",
-            interval_s=0.05,
-            logs=_logs(beat, worker),
-        )
-        own_postgres.restart(down_s=3.0)
-        wait_for(
-            lambda: ledger.finished(study_id),
-            STUDY_S,
-            "the study finished after the PostgreSQL restart",
-            logs=_logs(beat, worker),
-        )
-        ledger.assert_complete_once(study_id)
-        assert worker.alive() and beat.alive()
-    finally:
-        _stop_all(beat, worker)
-        ledger.dispose()
+    _break_a_running_study(
+        fresh_scaleout,
+        tmp_path,
+        "PostgreSQL restart",
+        lambda ledger, study_id: own_postgres.restart(down_s=3.0),
+    )
 
 
 def test_api_restarted_mid_study(fresh_scaleout, tmp_path) -> None:
