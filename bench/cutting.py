@@ -42,7 +42,7 @@ from solver import step as st
 from solver import tool as tl
 from solver.constitutive import constitutive_pass
 from solver.density_reinit import reinitialise_density
-from solver.driver import PARALLEL_MIN_PARTICLES, CuttingRun
+from solver.driver import PARALLEL_MIN_PARTICLES, CuttingRun, half_pairs
 from solver.neighbours import bin_particles, gather_neighbours, list_radius
 from solver.timestep import stable_dt
 
@@ -99,6 +99,10 @@ def profile_steps(run: CuttingRun, steps: int) -> dict[str, float]:
         ["bin+gather", "gradient", "constitutive", "force", "motion+contact", "density_reinit"],
         0.0,
     )
+    half = half_pairs() == 1.0 and reinit == 0  # as chunk.run_chunk chooses
+    gradient_pass, force_pass = (
+        (st.gradient_pass_half, st.force_pass_half) if half else (st.gradient_pass, st.force_pass)
+    )
     for k in range(steps):
         dt = run.clock[ch.C_DT]
         t = time.perf_counter()
@@ -112,11 +116,11 @@ def profile_steps(run: CuttingRun, steps: int) -> dict[str, float]:
             )  # fmt: skip
             moved = 0.0
         t1 = time.perf_counter()
-        st.gradient_pass(s, w, *ns.lists(), o)
+        gradient_pass(s, w, *ns.lists(), o)
         t2 = time.perf_counter()
         constitutive_pass(s, w, run.temp, run.dmg, run.mat, o, dt)
         t3 = time.perf_counter()
-        st.force_pass(s, w, run.temp, ns.nbr, ns.nnb, ns.nb_dwr, ns.nb_w, run.mat, o)
+        force_pass(s, w, run.temp, ns.nbr, ns.nnb, ns.nb_dwr, ns.nb_w, run.mat, o)
         t4 = time.perf_counter()
         v_max, u_max = st.motion_pass(s, w, run.temp, o, run.tool, run.penetration, run.mat, dt)[:2]
         moved += u_max * dt

@@ -7,8 +7,10 @@
 
 from numba import njit
 
+from solver.fastmath import PAIR_FASTMATH
 
-@njit(cache=True, fastmath=False)
+
+@njit(cache=True, fastmath=PAIR_FASTMATH)
 def monaghan_pi(vdotx, r2, h, c_mean, rho_mean, alpha, beta):
     """Π_ij (m²/s² per kg/m³ ⇒ units of σ/ρ²) for approaching pairs, 0 for receding ones."""
     if vdotx >= 0.0:

@@ -5,7 +5,8 @@ checks, progress and particle reordering in between. Per step (step.py): when du
 particles and gather the Verlet list (neighbours.py); the gradient pass (this step's pairs,
 W, ∇W, velocity gradient); constitutive update; force pass; contact + motion; MLS density
 re-initialisation every `O_REINIT` steps (0: never, the default); tool motion; new Δt. Every
-step writes one row of the force/time buffers. The Verlet list is rebuilt at the start of
+step writes one row of the force/time buffers. With O_HALF_PAIRS (one thread) the gradient and
+force passes run on the half list, each pair once (step.py's half-pair passes). The Verlet list is rebuilt at the start of
 each chunk (the driver reorders particles between chunks) and whenever the sum of the steps'
 largest displacements reaches half the skin.
 """
@@ -71,6 +72,7 @@ def run_chunk(
     r_list = list_radius(h, opts[st.O_DX])
     half_skin = 0.5 * (r_list - 2.0 * h)
     reinit = int(opts[st.O_REINIT])
+    half = opts[st.O_HALF_PAIRS] != 0.0 and reinit == 0  # the re-initialisation needs the full list
     s = 0
     moved = half_skin  # max displacement bound since the list was built: rebuild first
     while clock[C_T] < t_stop:
@@ -87,9 +89,15 @@ def run_chunk(
             if most > vl.shape[1]:
                 return s, NEIGHBOUR_OVERFLOW  # before this step changed anything: widen, resume
             moved = 0.0
-        st.gradient_pass(state, work, vl, vnn, nbr, nnb, nb_dwr, nb_w, opts, n_active)
+        if half:
+            st.gradient_pass_half(state, work, vl, vnn, nbr, nnb, nb_dwr, nb_w, opts, n_active)
+        else:
+            st.gradient_pass(state, work, vl, vnn, nbr, nnb, nb_dwr, nb_w, opts, n_active)
         w_plastic = constitutive_pass(state, work, temp, dmg, mat, opts, dt, n_active)
-        st.force_pass(state, work, temp, nbr, nnb, nb_dwr, nb_w, mat, opts, n_active)
+        if half:
+            st.force_pass_half(state, work, temp, nbr, nnb, nb_dwr, nb_w, mat, opts, n_active)
+        else:
+            st.force_pass(state, work, temp, nbr, nnb, nb_dwr, nb_w, mat, opts, n_active)
         v_max, u_max, w_viscous, fx, fy, w_tool, w_friction, w_normal = st.motion_pass(
             state, work, temp, opts, tool, penetration, mat, dt, n_active
         )

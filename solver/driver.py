@@ -167,6 +167,7 @@ class CuttingRun:
     # -- the loop ---------------------------------------------------------------------------
     def _chunk(self, t_stop: float) -> tuple[int, int]:
         ns = self.ns
+        self.opts[st.O_HALF_PAIRS] = half_pairs()
         return ch.run_chunk(
             self.state, self.work, self.temp, self.dmg, ns.grid, ns.cell_start, ns.cell_count, ns.cell_particles,
             ns.particle_cell, *ns.lists(), self.mat, self.opts, self.tool, self.ledger, self.penetration,
@@ -410,6 +411,13 @@ class CuttingRun:
             },
             "snapshots": snapshots,
         }
+
+
+def half_pairs() -> float:
+    """1.0 when Numba runs on one thread: the chunk then evaluates each pair once (step.py's
+    half-pair passes, about half the pair work); with more threads every pair is evaluated from
+    both sides so that each parallel iteration writes only its own particle."""
+    return 1.0 if numba.get_num_threads() == 1 else 0.0
 
 
 def options(h, dx, phys, thermal, damage_on, friction, d0, wave_speed, heat_dt) -> np.ndarray:

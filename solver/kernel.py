@@ -11,6 +11,8 @@ import math
 
 from numba import njit
 
+from solver.fastmath import PAIR_FASTMATH
+
 SUPPORT = 2.0  # kernel support radius in units of h
 
 
@@ -20,7 +22,7 @@ def sigma_2d(h):
     return 10.0 / (7.0 * math.pi * h * h)
 
 
-@njit(cache=True, fastmath=False)
+@njit(cache=True, fastmath=PAIR_FASTMATH)
 def kernel_pair(r, inv_h, sigma):
     """(W, (1/r) ∂W/∂r) at distance r, given 1/h and σ = 10/(7π h²) (hoisted by the caller:
     at most one division per pair). ∇_i W_ij = (x_i − x_j) · the second value.

@@ -30,6 +30,7 @@ from solver import fields as f
 from solver import material_params as mp
 from solver.artificial_viscosity import monaghan_pi
 from solver.contact import contact_force
+from solver.fastmath import PAIR_FASTMATH
 from solver.kernel import kernel_pair, sigma_2d
 from solver.thermal import (
     FRICTION_HEAT_TO_WORKPIECE,
@@ -60,7 +61,8 @@ O_HEAT_DT = 15  # conduction time-step limit, s (inf when not conducting)
 O_REINIT = 16  # MLS density re-initialisation interval in steps (0 = off)
 O_CONTACT = 17  # 1 = a tool is present
 O_MOMENTUM_CORRECTION = 18  # 1 = corrected-gradient momentum and energy equations (force_pass)
-O_SIZE = 19
+O_HALF_PAIRS = 19  # 1 = the serial half-pair passes (set per chunk by the driver, see below)
+O_SIZE = 20
 
 # Correction-matrix eigenvalue below which a particle counts as free surface (interior ≈ 1,
 # a flat free surface ≈ 0.5), and the floor the matrix is lifted to before inversion.
@@ -69,7 +71,7 @@ CORRECTION_LAMBDA_FLOOR = 0.1
 AS_EXPONENT = 4
 
 
-@njit(cache=True, fastmath=False, parallel=True)
+@njit(cache=True, fastmath=PAIR_FASTMATH, parallel=True)
 def gradient_pass(state, work, vl, vnn, nbr, nnb, nb_dwr, nb_w, opts, n_active=-1):
     """The step's neighbour list: the pairs of the Verlet list (vl, vnn) closer than 2h, with
     their W and (1/r)∂W/∂r, into nbr, nnb, nb_w, nb_dwr (reused by every later pass), and the
@@ -124,34 +126,87 @@ def gradient_pass(state, work, vl, vnn, nbr, nnb, nb_dwr, nb_w, opts, n_active=-
             g10 += dvy * gx
             g11 += dvy * gy
         nnb[i] = k
-        half_tr = 0.5 * (m00 + m11)
-        lam_min = half_tr - math.sqrt(0.25 * (m00 - m11) ** 2 + m01 * m01)
-        state[f.FREE, i] = 1.0 if lam_min < FREE_SURFACE_LAMBDA else 0.0
-        if correct or keep_l:
-            lift = CORRECTION_LAMBDA_FLOOR - lam_min if lam_min < CORRECTION_LAMBDA_FLOOR else 0.0
-            a = m00 + lift
-            c = m11 + lift
-            det = a * c - m01 * m01
-            i00 = c / det
-            i01 = -m01 / det
-            i11 = a / det
-            if keep_l:
-                work[f.LXX, i] = i00
-                work[f.LXY, i] = i01
-                work[f.LYY, i] = i11
-        if correct:
-            work[f.GXX, i] = g00 * i00 + g01 * i01
-            work[f.GXY, i] = g00 * i01 + g01 * i11
-            work[f.GYX, i] = g10 * i00 + g11 * i01
-            work[f.GYY, i] = g10 * i01 + g11 * i11
-        else:
-            work[f.GXX, i] = g00
-            work[f.GXY, i] = g01
-            work[f.GYX, i] = g10
-            work[f.GYY, i] = g11
+        finish_gradient(state, work, i, m00, m01, m11, g00, g01, g10, g11, correct, keep_l)
 
 
-@njit(cache=True, fastmath=False, parallel=True)
+@njit(cache=True, fastmath=PAIR_FASTMATH)
+def finish_gradient(state, work, i, m00, m01, m11, g00, g01, g10, g11, correct, keep_l):
+    """From the sums M_i = −Σ_j V_j (x_i − x_j) ⊗ ∇_i W_ij and G_i = Σ_j V_j (v_j − v_i) ⊗
+    ∇_i W_ij: the free-surface flag (smallest eigenvalue of M_i), L_i = M_i⁻¹ lifted to
+    eigenvalues ≥ CORRECTION_LAMBDA_FLOOR, and (∇v)_i = G_i L_i (or G_i uncorrected)."""
+    half_tr = 0.5 * (m00 + m11)
+    lam_min = half_tr - math.sqrt(0.25 * (m00 - m11) ** 2 + m01 * m01)
+    state[f.FREE, i] = 1.0 if lam_min < FREE_SURFACE_LAMBDA else 0.0
+    i00 = 1.0
+    i01 = 0.0
+    i11 = 1.0
+    if correct or keep_l:
+        lift = CORRECTION_LAMBDA_FLOOR - lam_min if lam_min < CORRECTION_LAMBDA_FLOOR else 0.0
+        a = m00 + lift
+        c = m11 + lift
+        det = a * c - m01 * m01
+        i00 = c / det
+        i01 = -m01 / det
+        i11 = a / det
+        if keep_l:
+            work[f.LXX, i] = i00
+            work[f.LXY, i] = i01
+            work[f.LYY, i] = i11
+    if correct:
+        work[f.GXX, i] = g00 * i00 + g01 * i01
+        work[f.GXY, i] = g00 * i01 + g01 * i11
+        work[f.GYX, i] = g10 * i00 + g11 * i01
+        work[f.GYY, i] = g10 * i01 + g11 * i11
+    else:
+        work[f.GXX, i] = g00
+        work[f.GXY, i] = g01
+        work[f.GYX, i] = g10
+        work[f.GYY, i] = g11
+
+
+@njit(cache=True, fastmath=PAIR_FASTMATH)
+def pair_stress(
+    gx, gy, vdx, vdy, visc, rxx, ryy, rxy,
+    sxx_i, syy_i, sxy_i, lxx_i, lxy_i, lyy_i,
+    sxx_j, syy_j, sxy_j, lxx_j, lxy_j, lyy_j,
+    momentum_correct,
+):  # fmt: skip
+    """The stress term of one pair, t_ij with dv_i/dt = Σ_j m_j t_ij, and the work rates w_i, w_j
+    with de_i/dt = −Σ_j m_j w_ij and de_j/dt = −Σ_i m_i w_ji (force_pass's equations), from
+    ∇_i W_ij = (gx, gy), v_i − v_j = (vdx, vdy), Π_ij, f_ijⁿ (R_i + R_j) = (rxx, ryy, rxy), σ/ρ²
+    and L of both sides. t_ji = −t_ij, so one evaluation serves both particles of the pair
+    (the half-pair passes). Plain form: w_ij = w_ji = ½ v_ij · t_ij. Corrected form:
+    w_ij = v_ij · σ_i/ρ_i² L_i ∇_i W_ij + ½ v_ij · B_ij ∇_i W_ij, w_ji the same with σ_j L_j
+    (B_ij = f_ijⁿ (R_i + R_j) − Π_ij I keeps the plain ∇_i W_ij)."""
+    if momentum_correct:
+        bxx = rxx - visc
+        byy = ryy - visc
+        bxy = rxy
+        lix = lxx_i * gx + lxy_i * gy  # L_i ∇_i W_ij
+        liy = lxy_i * gx + lyy_i * gy
+        ljx = lxx_j * gx + lxy_j * gy  # L_j ∇_i W_ij
+        ljy = lxy_j * gx + lyy_j * gy
+        sig_i_x = sxx_i * lix + sxy_i * liy  # σ_i/ρ_i² L_i ∇_i W_ij
+        sig_i_y = sxy_i * lix + syy_i * liy
+        sig_j_x = sxx_j * ljx + sxy_j * ljy  # σ_j/ρ_j² L_j ∇_i W_ij
+        sig_j_y = sxy_j * ljx + syy_j * ljy
+        bx = bxx * gx + bxy * gy
+        by = bxy * gx + byy * gy
+        tx = sig_i_x + sxx_j * ljx + sxy_j * ljy + bx  # (the summation order force_pass
+        ty = sig_i_y + sxy_j * ljx + syy_j * ljy + by  # always had)
+        w_b = 0.5 * (vdx * bx + vdy * by)
+        return tx, ty, vdx * sig_i_x + vdy * sig_i_y + w_b, vdx * sig_j_x + vdy * sig_j_y + w_b
+    # σ_i/ρ_i² + σ_j/ρ_j² + f_ijⁿ (R_i + R_j) − Π_ij I on the plain ∇_i W_ij
+    axx = sxx_i + sxx_j + rxx - visc
+    ayy = syy_i + syy_j + ryy - visc
+    axy = sxy_i + sxy_j + rxy
+    tx = axx * gx + axy * gy
+    ty = axy * gx + ayy * gy
+    w = 0.5 * (vdx * tx + vdy * ty)
+    return tx, ty, w, w
+
+
+@njit(cache=True, fastmath=PAIR_FASTMATH, parallel=True)
 def force_pass(state, work, temp, nbr, nnb, nb_dwr, nb_w, mat, opts, n_active=-1):
     """Accelerations, de/dt (and its viscous part), XSPH correction and conduction dT/dt of
     the particles i < n_active (all when n_active < 0).
@@ -230,34 +285,14 @@ def force_pass(state, work, temp, nbr, nnb, nb_dwr, nb_w, mat, opts, n_active=-1
                     xs_x -= xsph_pair(eps_xsph, state[f.MASS, j], rho_mean, vdx, wij)
                     xs_y -= xsph_pair(eps_xsph, state[f.MASS, j], rho_mean, vdy, wij)
             mj = state[f.MASS, j]
-            if momentum_correct:
-                # B_ij = f_ijⁿ (R_i + R_j) − Π_ij I takes the plain ∇_i W_ij
-                bxx = rxx - visc
-                byy = ryy - visc
-                bxy = rxy
-                lix = lxx_i * gx + lxy_i * gy  # L_i ∇_i W_ij
-                liy = lxy_i * gx + lyy_i * gy
-                ljx = work[f.LXX, j] * gx + work[f.LXY, j] * gy  # L_j ∇_i W_ij
-                ljy = work[f.LXY, j] * gx + work[f.LYY, j] * gy
-                sig_i_x = sxx_i * lix + sxy_i * liy  # σ_i/ρ_i² L_i ∇_i W_ij
-                sig_i_y = sxy_i * lix + syy_i * liy
-                bx = bxx * gx + bxy * gy
-                by = bxy * gx + byy * gy
-                tx = sig_i_x + work[f.SIG_XX, j] * ljx + work[f.SIG_XY, j] * ljy + bx
-                ty = sig_i_y + work[f.SIG_XY, j] * ljx + work[f.SIG_YY, j] * ljy + by
-                ax += mj * tx
-                ay += mj * ty
-                de -= mj * (vdx * sig_i_x + vdy * sig_i_y + 0.5 * (vdx * bx + vdy * by))
-            else:
-                # σ_i/ρ_i² + σ_j/ρ_j² + f_ijⁿ (R_i + R_j) − Π_ij I on the plain ∇_i W_ij
-                axx = sxx_i + work[f.SIG_XX, j] + rxx - visc
-                ayy = syy_i + work[f.SIG_YY, j] + ryy - visc
-                axy = sxy_i + work[f.SIG_XY, j] + rxy
-                tx = axx * gx + axy * gy
-                ty = axy * gx + ayy * gy
-                ax += mj * tx
-                ay += mj * ty
-                de -= 0.5 * mj * (vdx * tx + vdy * ty)
+            tx, ty, w_i, _ = pair_stress(
+                gx, gy, vdx, vdy, visc, rxx, ryy, rxy, sxx_i, syy_i, sxy_i, lxx_i, lxy_i, lyy_i,
+                work[f.SIG_XX, j], work[f.SIG_YY, j], work[f.SIG_XY, j], work[f.LXX, j],
+                work[f.LXY, j], work[f.LYY, j], momentum_correct,
+            )  # fmt: skip
+            ax += mj * tx
+            ay += mj * ty
+            de -= mj * w_i
             de_visc += 0.5 * mj * visc * (vdx * gx + vdy * gy)
             if conduct:
                 heat += brookshaw_pair(ti, temp[j], mj / rhoj, r2 * dwr, r2, h, k_th)
@@ -268,6 +303,198 @@ def force_pass(state, work, temp, nbr, nnb, nb_dwr, nb_w, mat, opts, n_active=-1
         work[f.XSPH_X, i] = xs_x
         work[f.XSPH_Y, i] = xs_y
         work[f.DT_COND, i] = heat / (rhoi * mat[mp.CP]) if conduct else 0.0
+
+
+# -- the half-pair passes ---------------------------------------------------------------------
+# One thread: each pair i < j is evaluated once and its terms go to both particles (t_ji = −t_ij,
+# ∇_j W_ji = −∇_i W_ij), half the pair work of the full-list passes above, which evaluate every
+# pair from both sides so that each parallel iteration writes only its own particle. Same
+# equations, same operands; only the order of the sums differs (rounding). The driver selects
+# them per chunk when Numba runs on one thread and the density re-initialisation (which reads
+# the full list) is off. The list they leave in nbr/nnb holds each pair once, under its lower
+# index. A frozen particle j ≥ n_active takes nothing from its pairs (its L_j, σ_j are kept).
+
+
+@njit(cache=True, fastmath=PAIR_FASTMATH)
+def gradient_pass_half(state, work, vl, vnn, nbr, nnb, nb_dwr, nb_w, opts, n_active=-1):
+    """gradient_pass on the half list: the sums M_i and G_i are accumulated in
+    work[LXX, LXY, LYY] and work[GXX..GYY] and finished by `finish_gradient`."""
+    n = state.shape[1] if n_active < 0 else n_active
+    h = opts[O_H]
+    correct = opts[O_KERNEL_CORRECTION] != 0.0
+    keep_l = opts[O_MOMENTUM_CORRECTION] != 0.0
+    inv_h = 1.0 / h
+    sigma = sigma_2d(h)
+    r2_max = 4.0 * h * h
+    for i in range(n):
+        for r in (f.LXX, f.LXY, f.LYY, f.GXX, f.GXY, f.GYX, f.GYY):
+            work[r, i] = 0.0
+    for i in range(n):
+        xi = state[f.X, i]
+        yi = state[f.Y, i]
+        vxi = state[f.VX, i]
+        vyi = state[f.VY, i]
+        vol_i = state[f.MASS, i] / state[f.RHO, i]
+        m00 = work[f.LXX, i]  # what the pairs j < i have already added
+        m01 = work[f.LXY, i]
+        m11 = work[f.LYY, i]
+        g00 = work[f.GXX, i]
+        g01 = work[f.GXY, i]
+        g10 = work[f.GYX, i]
+        g11 = work[f.GYY, i]
+        k = 0
+        for a in range(vnn[i]):
+            j = vl[i, a]
+            if j < i:
+                continue
+            dx = xi - state[f.X, j]
+            dy = yi - state[f.Y, j]
+            r2 = dx * dx + dy * dy
+            if r2 >= r2_max:
+                continue
+            wij, dwr = kernel_pair(math.sqrt(r2), inv_h, sigma)
+            nbr[i, k] = j
+            nb_dwr[i, k] = dwr
+            nb_w[i, k] = wij
+            k += 1
+            vol = state[f.MASS, j] / state[f.RHO, j]
+            gx = vol * dx * dwr
+            gy = vol * dy * dwr
+            m00 -= dx * gx
+            m01 -= dx * gy
+            m11 -= dy * gy
+            dvx = state[f.VX, j] - vxi
+            dvy = state[f.VY, j] - vyi
+            g00 += dvx * gx
+            g01 += dvx * gy
+            g10 += dvy * gx
+            g11 += dvy * gy
+            if j < n:  # j's sums: V_i (x_j − x_i) ⊗ ∇_j W_ji = V_i (x_i − x_j) ⊗ ∇_i W_ij, etc.
+                hx = vol_i * dx * dwr
+                hy = vol_i * dy * dwr
+                work[f.LXX, j] -= dx * hx
+                work[f.LXY, j] -= dx * hy
+                work[f.LYY, j] -= dy * hy
+                work[f.GXX, j] += dvx * hx
+                work[f.GXY, j] += dvx * hy
+                work[f.GYX, j] += dvy * hx
+                work[f.GYY, j] += dvy * hy
+        nnb[i] = k
+        work[f.LXX, i] = m00
+        work[f.LXY, i] = m01
+        work[f.LYY, i] = m11
+        work[f.GXX, i] = g00
+        work[f.GXY, i] = g01
+        work[f.GYX, i] = g10
+        work[f.GYY, i] = g11
+    for i in range(n):
+        finish_gradient(
+            state, work, i, work[f.LXX, i], work[f.LXY, i], work[f.LYY, i], work[f.GXX, i],
+            work[f.GXY, i], work[f.GYX, i], work[f.GYY, i], correct, keep_l,
+        )  # fmt: skip
+
+
+@njit(cache=True, fastmath=PAIR_FASTMATH)
+def force_pass_half(state, work, temp, nbr, nnb, nb_dwr, nb_w, mat, opts, n_active=-1):
+    """force_pass on the half list of gradient_pass_half (same equations, see force_pass)."""
+    n = state.shape[1] if n_active < 0 else n_active
+    h = opts[O_H]
+    c = opts[O_WAVE_SPEED]
+    alpha = opts[O_AV_ALPHA]
+    beta = opts[O_AV_BETA]
+    as_on = opts[O_ART_STRESS] > 0.0
+    inv_w_dx = 1.0 / opts[O_W_DX]
+    eps_xsph = opts[O_XSPH]
+    conduct = opts[O_THERMAL] == THERMAL_CONDUCTION
+    k_th = mat[mp.CONDUCTIVITY]
+    momentum_correct = opts[O_MOMENTUM_CORRECTION] != 0.0
+    for i in range(n):
+        for r in (f.AX, f.AY, f.DE, f.VISC_DE, f.XSPH_X, f.XSPH_Y, f.DT_COND):
+            work[r, i] = 0.0
+    for i in range(n):
+        xi = state[f.X, i]
+        yi = state[f.Y, i]
+        vxi = state[f.VX, i]
+        vyi = state[f.VY, i]
+        rhoi = state[f.RHO, i]
+        mi = state[f.MASS, i]
+        sxx_i = work[f.SIG_XX, i]
+        syy_i = work[f.SIG_YY, i]
+        sxy_i = work[f.SIG_XY, i]
+        lxx_i = work[f.LXX, i]
+        lxy_i = work[f.LXY, i]
+        lyy_i = work[f.LYY, i]
+        ti = temp[i] if conduct else 0.0
+        ax = work[f.AX, i]  # what the pairs j < i have already added
+        ay = work[f.AY, i]
+        de = work[f.DE, i]
+        de_visc = work[f.VISC_DE, i]
+        xs_x = work[f.XSPH_X, i]
+        xs_y = work[f.XSPH_Y, i]
+        heat = work[f.DT_COND, i]
+        for k in range(nnb[i]):
+            j = nbr[i, k]
+            dx = xi - state[f.X, j]
+            dy = yi - state[f.Y, j]
+            r2 = dx * dx + dy * dy
+            dwr = nb_dwr[i, k]
+            gx = dx * dwr
+            gy = dy * dwr
+            rhoj = state[f.RHO, j]
+            vdx = vxi - state[f.VX, j]
+            vdy = vyi - state[f.VY, j]
+            rho_mean = 0.5 * (rhoi + rhoj)
+            visc = monaghan_pi(vdx * dx + vdy * dy, r2, h, c, rho_mean, alpha, beta)
+            rxx = 0.0
+            ryy = 0.0
+            rxy = 0.0
+            wij = nb_w[i, k]
+            if as_on:
+                fr = wij * inv_w_dx
+                fr = fr * fr
+                fr = fr * fr  # f_ij^n, n = 4
+                rxx = fr * (work[f.RXX, i] + work[f.RXX, j])
+                ryy = fr * (work[f.RYY, i] + work[f.RYY, j])
+                rxy = fr * (work[f.RXY, i] + work[f.RXY, j])
+            mj = state[f.MASS, j]
+            tx, ty, w_i, w_j = pair_stress(
+                gx, gy, vdx, vdy, visc, rxx, ryy, rxy, sxx_i, syy_i, sxy_i, lxx_i, lxy_i, lyy_i,
+                work[f.SIG_XX, j], work[f.SIG_YY, j], work[f.SIG_XY, j], work[f.LXX, j],
+                work[f.LXY, j], work[f.LYY, j], momentum_correct,
+            )  # fmt: skip
+            p_visc = 0.5 * visc * (vdx * gx + vdy * gy)  # the same for both sides
+            ax += mj * tx
+            ay += mj * ty
+            de -= mj * w_i
+            de_visc += mj * p_visc
+            if eps_xsph > 0.0:
+                xs_x -= xsph_pair(eps_xsph, mj, rho_mean, vdx, wij)
+                xs_y -= xsph_pair(eps_xsph, mj, rho_mean, vdy, wij)
+            if conduct:
+                heat += brookshaw_pair(ti, temp[j], mj / rhoj, r2 * dwr, r2, h, k_th)
+            if j < n:
+                work[f.AX, j] -= mi * tx
+                work[f.AY, j] -= mi * ty
+                work[f.DE, j] -= mi * w_j
+                work[f.VISC_DE, j] += mi * p_visc
+                if eps_xsph > 0.0:
+                    work[f.XSPH_X, j] += xsph_pair(eps_xsph, mi, rho_mean, vdx, wij)
+                    work[f.XSPH_Y, j] += xsph_pair(eps_xsph, mi, rho_mean, vdy, wij)
+                if conduct:
+                    work[f.DT_COND, j] += brookshaw_pair(
+                        temp[j], ti, mi / rhoi, r2 * dwr, r2, h, k_th
+                    )
+        work[f.AX, i] = ax
+        work[f.AY, i] = ay
+        work[f.DE, i] = de
+        work[f.VISC_DE, i] = de_visc
+        work[f.XSPH_X, i] = xs_x
+        work[f.XSPH_Y, i] = xs_y
+        work[f.DT_COND, i] = heat
+    if conduct:
+        cp = mat[mp.CP]
+        for i in range(n):
+            work[f.DT_COND, i] = work[f.DT_COND, i] / (state[f.RHO, i] * cp)
 
 
 @njit(cache=True, fastmath=False, parallel=True)

@@ -11,6 +11,8 @@ stable for Δt ≤ 0.4 dx²/α_th, α_th = k/(ρ c_p) (timestep.py).
 
 from numba import njit
 
+from solver.fastmath import PAIR_FASTMATH
+
 TAYLOR_QUINNEY = 0.9
 FRICTION_HEAT_TO_WORKPIECE = 0.5  # share of the friction power that enters the chip side
 
@@ -19,7 +21,7 @@ THERMAL_ADIABATIC = 1
 THERMAL_CONDUCTION = 2
 
 
-@njit(cache=True, fastmath=False)
+@njit(cache=True, fastmath=PAIR_FASTMATH)
 def brookshaw_pair(t_i, t_j, vol_j, x_dot_gradw, r2, h, conductivity):
     """One neighbour's term of ρ_i c_p (dT/dt)_i, W/m³ (Cleary & Monaghan 1999 eq. 5)."""
     return vol_j * 2.0 * conductivity * (t_i - t_j) * x_dot_gradw / (r2 + 0.01 * h * h)

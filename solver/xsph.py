@@ -6,10 +6,12 @@ positions move with the smoothed velocity; momentum is carried by v.
 
 from numba import njit
 
+from solver.fastmath import PAIR_FASTMATH
+
 EPSILON = 0.5
 
 
-@njit(cache=True, fastmath=False)
+@njit(cache=True, fastmath=PAIR_FASTMATH)
 def xsph_pair(eps, m_j, rho_mean, dv, w_ij):
     """One neighbour's contribution to the XSPH velocity correction (one component)."""
     return eps * m_j / rho_mean * dv * w_ij

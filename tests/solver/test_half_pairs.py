@@ -1,0 +1,82 @@
+"""The half-pair passes (step.gradient_pass_half / force_pass_half, one thread) against the
+full-list passes: the same equations on the same operands, so every derived field agrees to
+round-off, on a jittered block where every L_i ≠ I and with every pair term on (corrected and
+plain stress, artificial viscosity and stress, XSPH, conduction), a frozen tail included."""
+
+import numpy as np
+import pytest
+
+from solver import fields as f
+from solver import material_params as mp
+from solver import step as st
+from solver.block import Block
+from solver.thermal import THERMAL_CONDUCTION
+from solver.workpiece import rectangle
+from tests.solver.test_physics_gradient import DX, elastic_material
+
+GRADIENT_ROWS = (f.GXX, f.GXY, f.GYX, f.GYY, f.LXX, f.LXY, f.LYY)
+FORCE_ROWS = (f.AX, f.AY, f.DE, f.VISC_DE, f.XSPH_X, f.XSPH_Y, f.DT_COND)
+
+
+def random_block(momentum_correction):
+    mat = elastic_material()
+    mat[mp.CONDUCTIVITY] = 7.0
+    state = rectangle(0.0, 0.0, 16, 11, DX, mat)
+    rng = np.random.default_rng(11)
+    n = state.shape[1]
+    state[f.X] += rng.uniform(-0.2, 0.2, n) * DX
+    state[f.Y] += rng.uniform(-0.2, 0.2, n) * DX
+    state[f.RHO] *= 1.0 + rng.uniform(-0.01, 0.01, n)
+    state[f.VX] = rng.normal(0.0, 5.0, n)
+    state[f.VY] = rng.normal(0.0, 5.0, n)
+    temp = 300.0 + rng.uniform(0.0, 200.0, n)
+    b = Block(state, mat, DX, thermal=THERMAL_CONDUCTION, temperature_k=temp,
+              artificial_stress=True, xsph=True, momentum_correction=momentum_correction)  # fmt: skip
+    b.ns.bin(b.state)
+    for row in (f.SIG_XX, f.SIG_YY, f.SIG_XY):
+        b.work[row] = rng.normal(0.0, 1e9, n) / state[f.RHO] ** 2
+    for row in (f.RXX, f.RYY, f.RXY):
+        b.work[row] = rng.normal(0.0, 1e8, n) / state[f.RHO] ** 2
+    return b
+
+
+def passes(b, half, n_active):
+    """Gradient + force pass, full or half; the derived rows (a copy of work)."""
+    work = b.work.copy()
+    lists = [a.copy() for a in b.ns.lists()]
+    grad, force = (
+        (st.gradient_pass_half, st.force_pass_half) if half else (st.gradient_pass, st.force_pass)
+    )
+    grad(b.state, work, *lists, b.opts, n_active)
+    force(b.state, work, b.temp, *lists[2:], b.mat, b.opts, n_active)
+    return work, lists[2], lists[3]  # and the step's list (nbr, nnb)
+
+
+@pytest.mark.parametrize("corrected", [False, True])
+@pytest.mark.parametrize("frozen", [0, 40])
+def test_half_pairs_give_the_full_list_result(corrected, frozen):
+    b = random_block(corrected)
+    n = b.state.shape[1]
+    n_active = n - frozen if frozen else -1
+    # a frozen particle keeps what its last active step left: mark it, the passes must not touch it
+    b.work[:, n - frozen :] = 12345.0
+    full, nbr_full, nnb_full = passes(b, False, n_active)
+    half, _, nnb_half = passes(b, True, n_active)
+    m = n - frozen
+    # each pair once, under its lower index: the pairs of two active particles are listed
+    # twice in the full list, those with a frozen particle once (frozen ones have no list)
+    both_active = sum(int(np.sum(nbr_full[i, : nnb_full[i]] < m)) for i in range(m))
+    assert both_active % 2 == 0
+    assert nnb_half[:m].sum() == both_active // 2 + (nnb_full[:m].sum() - both_active)
+    for row in GRADIENT_ROWS + FORCE_ROWS + (f.RXX, f.SIG_XX):
+        if row in (f.LXX, f.LXY, f.LYY) and not corrected:
+            continue  # scratch on the half path when L is not kept
+        scale = np.abs(full[row, :m]).max()
+        assert scale > 0.0, row
+        np.testing.assert_allclose(half[row, :m], full[row, :m], rtol=0, atol=1e-11 * scale)
+    np.testing.assert_array_equal(half[:, m:], 12345.0)
+    # momentum: Σ m a = 0 to round-off on the half path as well (nothing frozen)
+    if not frozen:
+        mass = b.state[f.MASS]
+        scale = np.sum(mass * np.hypot(half[f.AX], half[f.AY]))
+        assert abs(np.sum(mass * half[f.AX])) < 1e-12 * scale
