@@ -84,8 +84,9 @@ def run_chunk(
             if lost > 0:
                 return s, LOST
             most = gather_neighbours(
-                state, grid, cell_start, cell_particles, particle_cell, vl, vnn, r_list, n_active
-            )
+                state, grid, cell_start, cell_particles, particle_cell, vl, vnn, r_list, n_active,
+                half,
+            )  # fmt: skip
             if most > vl.shape[1]:
                 return s, NEIGHBOUR_OVERFLOW  # before this step changed anything: widen, resume
             moved = 0.0

@@ -106,12 +106,15 @@ def bin_particles(state, grid, cell_start, cell_count, cell_particles, particle_
 
 @njit(cache=True, fastmath=False, parallel=True)
 def gather_neighbours(
-    state, grid, cell_start, cell_particles, particle_cell, vl, vnn, r_list, n_active=-1
-):
+    state, grid, cell_start, cell_particles, particle_cell, vl, vnn, r_list, n_active=-1,
+    half=False,
+):  # fmt: skip
     """List in vl[i, :vnn[i]] every j ≠ i with |x_i − x_j| < r_list, from the 3 × 3 cells
     around i (cells of side ≥ r_list; particles binned first), for the particles i < n_active
     (all when n_active < 0; frozen particles come last and need no list, but are listed as
-    neighbours). Returns the largest count met (above vl.shape[1]: the list overflowed)."""
+    neighbours). `half`: only the j > i, each pair once (step.py's half-pair passes). Returns
+    the largest count of neighbours met, of the full list in either case (above vl.shape[1]:
+    the list may have overflowed; the caller widens it or, past the collapse bound, stops)."""
     n = state.shape[1] if n_active < 0 else n_active
     nx = int(grid[G_NX])
     ny = int(grid[G_NY])
@@ -124,8 +127,9 @@ def gather_neighbours(
         cell = particle_cell[i]
         cx = cell % nx
         cy = cell // nx
-        k = 0
-        for jy in range(max(cy - 1, 0), min(cy + 2, ny)):
+        k = 0  # listed
+        count = 0  # every j ≠ i inside r_list: the overflow and collapse checks see the full
+        for jy in range(max(cy - 1, 0), min(cy + 2, ny)):  # count with either list
             for jx in range(max(cx - 1, 0), min(cx + 2, nx)):
                 cc = jy * nx + jx
                 for a in range(cell_start[cc], cell_start[cc + 1]):
@@ -133,11 +137,13 @@ def gather_neighbours(
                     dx = xi - state[f.X, j]
                     dy = yi - state[f.Y, j]
                     if dx * dx + dy * dy < r2_list and j != i:
-                        if k < k_max:
-                            vl[i, k] = j
-                        k += 1
+                        count += 1
+                        if j > i or not half:
+                            if k < k_max:
+                                vl[i, k] = j
+                            k += 1
         vnn[i] = min(k, k_max)
-        most = max(most, k)
+        most = max(most, count)
     return most
 
 

@@ -10,6 +10,7 @@ from solver import fields as f
 from solver import material_params as mp
 from solver import step as st
 from solver.block import Block
+from solver.neighbours import gather_neighbours
 from solver.thermal import THERMAL_CONDUCTION
 from solver.workpiece import rectangle
 from tests.solver.test_physics_gradient import DX, elastic_material
@@ -80,3 +81,21 @@ def test_half_pairs_give_the_full_list_result(corrected, frozen):
         mass = b.state[f.MASS]
         scale = np.sum(mass * np.hypot(half[f.AX], half[f.AY]))
         assert abs(np.sum(mass * half[f.AX])) < 1e-12 * scale
+
+
+def test_half_verlet_list_is_the_upper_half_with_the_full_count():
+    """gather_neighbours(half=True) lists each pair once, under its lower index, and returns
+    the count of the full list (so the overflow and collapse checks do not change)."""
+    b = random_block(True)
+    ns = b.ns
+    n = b.state.shape[1]
+    args = (b.state, ns.grid, ns.cell_start, ns.cell_particles, ns.particle_cell)
+    vl_full, vnn_full = np.zeros_like(ns.vl), np.zeros_like(ns.vnn)
+    vl_half, vnn_half = np.zeros_like(ns.vl), np.zeros_like(ns.vnn)
+    most_full = gather_neighbours(*args, vl_full, vnn_full, ns.r_list)
+    most_half = gather_neighbours(*args, vl_half, vnn_half, ns.r_list, -1, True)
+    assert most_half == most_full == vnn_full.max()
+    for i in range(n):
+        full = set(vl_full[i, : vnn_full[i]].tolist())
+        assert set(vl_half[i, : vnn_half[i]].tolist()) == {j for j in full if j > i}
+    assert 2 * vnn_half.sum() == vnn_full.sum()
