@@ -43,90 +43,27 @@ def homologous_temperature(temperature_k, mat):
 
 
 @njit(cache=True, fastmath=False)
-def temperature_factors(temperature_k, mat):
-    """The factors of σ_y that depend on T alone, (1 − T*ᵐ, D, S) (D = 1 − (T/T_m)ᵈ and
-    S = (T/T_m)ᵇ of TANH; 1, 0 for Johnson–Cook): the radial return holds T fixed while it
-    iterates on Δε_p, so it computes them once (plasticity.py)."""
+def flow_stress(eps_p, eps_p_rate, temperature_k, mat):
+    """σ_y in Pa for plastic strain `eps_p`, rate `eps_p_rate` (1/s), temperature in K."""
+    if eps_p < 0.0:
+        eps_p = 0.0
     t_star = homologous_temperature(temperature_k, mat)
-    thermal = 1.0 - t_star ** mat[mp.M]
+    rate = rate_factor(eps_p_rate, mat)
     if mat[mp.FLOW_MODEL] == mp.TANH:
         t_ratio = temperature_k / mat[mp.T_MELT]
         if t_ratio < 0.0:
             t_ratio = 0.0
-        return thermal, 1.0 - t_ratio ** mat[mp.TANH_d], t_ratio ** mat[mp.TANH_b]
-    return thermal, 1.0, 0.0
-
-
-@njit(cache=True, fastmath=False)
-def rate_factor_slope(eps_p_rate, mat):
-    """(rate_factor, its derivative in ε̇_p, s): C/ε̇_p for ε̇* ≥ 1, C (1 + ε̇*)^(C−1)/ε̇0 below."""
-    rate_star = eps_p_rate / mat[mp.EPS_DOT_0]
-    if rate_star >= 1.0:
-        return 1.0 + mat[mp.C] * math.log(rate_star), mat[mp.C] / eps_p_rate
-    if rate_star < 0.0:
-        rate_star = 0.0
-    factor = (1.0 + rate_star) ** mat[mp.C]
-    return factor, mat[mp.C] * factor / (1.0 + rate_star) / mat[mp.EPS_DOT_0]
-
-
-@njit(cache=True, fastmath=False)
-def flow_stress_slope(eps_p, eps_p_rate, thermal, d_soft, s_shift, mat, inv_dt):
-    """(σ_y in Pa, ∂σ_y/∂ε_p + inv_dt ∂σ_y/∂ε̇_p) from `temperature_factors` (thermal, d_soft,
-    s_shift) of the temperature. Along the radial return's path ε_p = ε_p⁰ + Δε_p,
-    ε̇_p = Δε_p/Δt, inv_dt = 1/Δt makes the second value dσ_y/dΔε_p (plasticity.py's Newton
-    slope). Derivatives of the formulas above, with the powers reused:
-      JC:   ∂(A + B εⁿ)/∂ε = B n εⁿ/ε;
-      TANH: ∂[A + B εᴺ exp(−εᵃ)]/∂ε = B εᴺ exp(−εᵃ)(N − a εᵃ)/ε,
-            ∂[D + (1 − D) tanhʳ u]/∂ε = (1 − D) r tanhʳ⁻¹u (1 − tanh²u)(−c u/(ε + S)),
-            u = (ε + S)⁻ᶜ.
-    The slope is 0 at ε_p = 0 (where εⁿ⁻¹ is unbounded for n < 1)."""
-    if eps_p < 0.0:
-        eps_p = 0.0
-    rate, rate_slope = rate_factor_slope(eps_p_rate, mat)
-    if mat[mp.FLOW_MODEL] == mp.TANH:
-        e_n = eps_p ** mat[mp.N]
-        e_a = eps_p ** mat[mp.TANH_a]
-        softening = math.exp(-e_a)
-        hardening = mat[mp.A] + mat[mp.B] * e_n * softening
+        d_soft = 1.0 - t_ratio ** mat[mp.TANH_d]
+        s_shift = t_ratio ** mat[mp.TANH_b]
+        hardening = mat[mp.A] + mat[mp.B] * eps_p ** mat[mp.N] * math.exp(
+            -(eps_p ** mat[mp.TANH_a])
+        )
         base = eps_p + s_shift
-        d_tanh = 0.0
         if base <= 0.0:
             tanh_term = 1.0  # tanh(1/0⁺) → 1
         else:
-            u = 1.0 / base ** mat[mp.TANH_c]
-            th = math.tanh(u)
-            tanh_term = th ** mat[mp.TANH_r]
-            if th > 0.0:
-                d_tanh = (
-                    (1.0 - d_soft) * mat[mp.TANH_r] * tanh_term / th * (1.0 - th * th)
-                    * (-mat[mp.TANH_c] * u / base)
-                )  # fmt: skip
-        psi = d_soft + (1.0 - d_soft) * tanh_term
-        sigma = hardening * rate * thermal * psi
-        if eps_p <= 0.0:
-            return sigma, 0.0
-        d_hard = mat[mp.B] * e_n * softening * (mat[mp.N] - mat[mp.TANH_a] * e_a) / eps_p
-        slope = thermal * (
-            rate * (d_hard * psi + hardening * d_tanh) + inv_dt * rate_slope * hardening * psi
-        )
-        return sigma, slope
-    e_n = eps_p ** mat[mp.N]
-    hardening = mat[mp.A] + mat[mp.B] * e_n
-    sigma = hardening * rate * thermal
-    if eps_p <= 0.0:
-        return sigma, 0.0
-    d_hard = mat[mp.B] * mat[mp.N] * e_n / eps_p
-    return sigma, thermal * (rate * d_hard + inv_dt * rate_slope * hardening)
-
-
-@njit(cache=True, fastmath=False)
-def flow_stress_at(eps_p, eps_p_rate, thermal, d_soft, s_shift, mat):
-    """σ_y in Pa from `temperature_factors` (thermal, d_soft, s_shift) of the temperature."""
-    return flow_stress_slope(eps_p, eps_p_rate, thermal, d_soft, s_shift, mat, 0.0)[0]
-
-
-@njit(cache=True, fastmath=False)
-def flow_stress(eps_p, eps_p_rate, temperature_k, mat):
-    """σ_y in Pa for plastic strain `eps_p`, rate `eps_p_rate` (1/s), temperature in K."""
-    thermal, d_soft, s_shift = temperature_factors(temperature_k, mat)
-    return flow_stress_at(eps_p, eps_p_rate, thermal, d_soft, s_shift, mat)
+            tanh_term = math.tanh(1.0 / base ** mat[mp.TANH_c]) ** mat[mp.TANH_r]
+        thermal = 1.0 - t_star ** mat[mp.M]
+        return hardening * rate * thermal * (d_soft + (1.0 - d_soft) * tanh_term)
+    hardening = mat[mp.A] + mat[mp.B] * eps_p ** mat[mp.N]
+    return hardening * rate * (1.0 - t_star ** mat[mp.M])

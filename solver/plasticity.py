@@ -3,8 +3,7 @@
 
 σ_trial = √(3/2 S:S). If σ_trial > σ_y, solve for the plastic increment Δε_p
   f(Δε_p) = σ_trial − 3 G Δε_p − σ_y(ε_p + Δε_p, Δε_p/Δt, T) = 0
-(safeguarded Newton on the analytic slope of σ_y, with a bracketing bisection fallback,
-|f|/σ_trial < 1e-6), then scale S
+(safeguarded Newton with a bracketing bisection fallback, |f|/σ_trial < 1e-6), then scale S
 by (σ_trial − 3GΔε_p)/σ_trial so the stress lands on the yield surface.
 """
 
@@ -13,7 +12,7 @@ import math
 from numba import njit
 
 from solver import material_params as mp
-from solver.flow_stress import flow_stress_at, flow_stress_slope, temperature_factors
+from solver.flow_stress import flow_stress
 
 TOLERANCE = 1e-6
 MAX_ITERATIONS = 60
@@ -35,9 +34,8 @@ def plastic_increment(
     flowing steadily needs one or two iterations from there instead of ~10 from the
     perfectly plastic guess); the root and its tolerance are the same either way."""
     g3 = 3.0 * mat[mp.SHEAR]
-    thermal, d_soft, s_shift = temperature_factors(temperature_k, mat)  # T is held
     if sigma_y_static < 0.0:
-        sigma_y_static = flow_stress_at(eps_p, 0.0, thermal, d_soft, s_shift, mat)
+        sigma_y_static = flow_stress(eps_p, 0.0, temperature_k, mat)
     f0 = sigma_trial - sigma_y_static
     if f0 <= 0.0:
         return 0.0
@@ -49,19 +47,22 @@ def plastic_increment(
     if d >= hi:
         d = 0.5 * hi
     scale = sigma_trial
-    inv_dt = 1.0 / dt
     for _ in range(MAX_ITERATIONS):
-        sigma_y, dsigma_y = flow_stress_slope(
-            eps_p + d, d * inv_dt, thermal, d_soft, s_shift, mat, inv_dt
-        )
-        f = sigma_trial - g3 * d - sigma_y
+        f = sigma_trial - g3 * d - flow_stress(eps_p + d, d / dt, temperature_k, mat)
         if abs(f) < TOLERANCE * scale:
             return d
         if f > 0.0:
             lo = d
         else:
             hi = d
-        slope = -g3 - dsigma_y  # df/dΔε_p, analytic (flow_stress.flow_stress_slope)
+        # slope by a one-sided difference: σ_y has a log-rate term and ε_pⁿ (n < 1) at 0
+        step = 1e-7 * (d + 1e-9)
+        f2 = (
+            sigma_trial
+            - g3 * (d + step)
+            - flow_stress(eps_p + d + step, (d + step) / dt, temperature_k, mat)
+        )
+        slope = (f2 - f) / step
         if slope < 0.0:
             d_new = d - f / slope
         else:

@@ -8,7 +8,7 @@ import pytest
 from solver import material_params as mp
 from solver.damage import failure_strain
 from solver.eos import pressure
-from solver.flow_stress import flow_stress, flow_stress_slope, temperature_factors
+from solver.flow_stress import flow_stress
 from solver.jaumann import deviatoric_stress_rate
 from solver.materials import card_to_params, get_card
 from solver.plasticity import plastic_increment, von_mises
@@ -132,34 +132,3 @@ def test_johnson_cook_failure_strain_by_hand():
     assert failure_strain(p, seq, 0.1, t, mat) == pytest.approx(
         hand / (1 + 0.011 * math.log(1000.0)), rel=1e-12
     )
-
-
-@pytest.mark.parametrize(
-    "card", ["Ti6Al4V-TANH-Niu2019", "A2024T351-JC", "AISI4340-JC", "OFHC-Cu-JC"]
-)
-@pytest.mark.parametrize("temperature_k", [300.0, 700.0])
-@pytest.mark.parametrize("rate", [0.3, 5e4])  # below and above ε̇0 = 1/s: both rate branches
-def test_flow_stress_slope_matches_a_central_difference(card, temperature_k, rate):
-    """The radial return's analytic Newton slope dσ_y/dΔε_p = ∂σ_y/∂ε_p + (1/Δt) ∂σ_y/∂ε̇_p
-    against a central difference of `flow_stress` along ε_p = ε_p⁰ + Δε_p, ε̇_p = Δε_p/Δt."""
-    mat = params(card)
-    assert mat[mp.EPS_DOT_0] == 1.0
-    dt = 1e-9
-    factors = temperature_factors(temperature_k, mat)
-    for eps_p in (0.01, 0.2, 1.0, 3.0):
-        d = rate * dt  # the increment whose rate is `rate`
-        sigma, slope = flow_stress_slope(eps_p, rate, *factors, mat, 1.0 / dt)
-        assert sigma == flow_stress(eps_p, rate, temperature_k, mat)  # the value is unchanged
-        step = 1e-6 * d
-        up = flow_stress(eps_p + step, (d + step) / dt, temperature_k, mat)
-        down = flow_stress(eps_p - step, (d - step) / dt, temperature_k, mat)
-        numeric = (up - down) / (2.0 * step)
-        assert slope == pytest.approx(numeric, rel=1e-5, abs=1e-6 * sigma / d)
-        # the strain part alone (inv_dt = 0) against a difference in ε_p at fixed rate
-        strain_slope = flow_stress_slope(eps_p, rate, *factors, mat, 0.0)[1]
-        h = 1e-6 * eps_p
-        numeric = (
-            flow_stress(eps_p + h, rate, temperature_k, mat)
-            - flow_stress(eps_p - h, rate, temperature_k, mat)
-        ) / (2.0 * h)
-        assert strain_slope == pytest.approx(numeric, rel=1e-5, abs=1e-9 * sigma)
