@@ -42,7 +42,7 @@ from solver import step as st
 from solver import tool as tl
 from solver.constitutive import constitutive_pass
 from solver.density_reinit import reinitialise_density
-from solver.driver import PARALLEL_MIN_PARTICLES, CuttingRun, half_pairs
+from solver.driver import PARALLEL_MIN_PARTICLES, CuttingRun
 from solver.neighbours import bin_particles, gather_neighbours, list_radius
 from solver.timestep import stable_dt
 
@@ -62,6 +62,7 @@ def run_bytes(run: CuttingRun) -> int:
     arrays = [run.state, run.work, run.temp, run.dmg, run.penetration, *run.buffers]
     ns = run.ns
     arrays += [ns.cell_start, ns.cell_count, ns.cell_particles, ns.particle_cell, *ns.lists()]
+    arrays.append(run._side())  # the half-pair passes' rows, one block per thread
     return sum(a.nbytes for a in arrays)
 
 
@@ -99,10 +100,17 @@ def profile_steps(run: CuttingRun, steps: int) -> dict[str, float]:
         ["bin+gather", "gradient", "constitutive", "force", "motion+contact", "density_reinit"],
         0.0,
     )
-    half = half_pairs() == 1.0 and reinit == 0  # as chunk.run_chunk chooses
-    gradient_pass, force_pass = (
-        (st.gradient_pass_half, st.force_pass_half) if half else (st.gradient_pass, st.force_pass)
-    )
+    half = o[st.O_HALF_PAIRS] != 0.0 and reinit == 0  # as chunk.run_chunk chooses
+    side = run._side()
+    if half:
+
+        def gradient_pass(*a):
+            st.gradient_pass_half(a[0], a[1], side, *a[2:])
+
+        def force_pass(*a):
+            st.force_pass_half(a[0], a[1], side, *a[2:])
+    else:
+        gradient_pass, force_pass = st.gradient_pass, st.force_pass
     for k in range(steps):
         dt = run.clock[ch.C_DT]
         t = time.perf_counter()

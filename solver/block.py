@@ -15,7 +15,7 @@ from solver import chunk as ch
 from solver import contact as ct
 from solver import fields as f
 from solver import step as st
-from solver.driver import PARALLEL_MIN_PARTICLES, half_pairs, options
+from solver.driver import PARALLEL_MIN_PARTICLES, chunk_side, half_pairs, options
 from solver.kernel import SUPPORT
 from solver.neighbours import NeighbourSearch, make_grid
 from solver.thermal import THERMAL_CONDUCTION, THERMAL_OFF
@@ -95,6 +95,7 @@ class Block:
                 self.state, self.work, self.temp, self.dmg, ns.grid, ns.cell_start, ns.cell_count,
                 ns.cell_particles, ns.particle_cell, *ns.lists(), self.mat, self.opts,
                 self.tool, self.ledger, self.penetration, self.clock, t_stop_s, *self.buffers,
+                chunk_side(self.state.shape[1]),
             )  # fmt: skip
             if why == ch.NEIGHBOUR_OVERFLOW and ns.grow():
                 continue

@@ -5,8 +5,9 @@ checks, progress and particle reordering in between. Per step (step.py): when du
 particles and gather the Verlet list (neighbours.py); the gradient pass (this step's pairs,
 W, ∇W, velocity gradient); constitutive update; force pass; contact + motion; MLS density
 re-initialisation every `O_REINIT` steps (0: never, the default); tool motion; new Δt. Every
-step writes one row of the force/time buffers. With O_HALF_PAIRS (one thread) the gradient and
-force passes run on the half list, each pair once (step.py's half-pair passes). The Verlet list is rebuilt at the start of
+step writes one row of the force/time buffers. With O_HALF_PAIRS the gradient and force passes
+run on the half list, each pair once, one block of particles per thread (step.py's half-pair
+passes). The Verlet list is rebuilt at the start of
 each chunk (the driver reorders particles between chunks) and whenever the sum of the steps'
 largest displacements reaches half the skin.
 """
@@ -64,10 +65,12 @@ def run_chunk(
     buf_fc,
     buf_ft,
     buf_dt,
+    side,
     n_active=-1,
 ):
     """Advance until clock[C_T] ≥ t_stop; returns (steps done, reason). Only the particles
-    i < n_active are advanced (the driver puts frozen ones last); n_active < 0: all."""
+    i < n_active are advanced (the driver puts frozen ones last); n_active < 0: all. `side`:
+    the half-pair passes' rows, one block per thread (step.half_side_buffer)."""
     h = opts[st.O_H]
     r_list = list_radius(h, opts[st.O_DX])
     half_skin = 0.5 * (r_list - 2.0 * h)
@@ -91,12 +94,14 @@ def run_chunk(
                 return s, NEIGHBOUR_OVERFLOW  # before this step changed anything: widen, resume
             moved = 0.0
         if half:
-            st.gradient_pass_half(state, work, vl, vnn, nbr, nnb, nb_dwr, nb_w, opts, n_active)
+            st.gradient_pass_half(
+                state, work, side, vl, vnn, nbr, nnb, nb_dwr, nb_w, opts, n_active
+            )
         else:
             st.gradient_pass(state, work, vl, vnn, nbr, nnb, nb_dwr, nb_w, opts, n_active)
         w_plastic = constitutive_pass(state, work, temp, dmg, mat, opts, dt, n_active)
         if half:
-            st.force_pass_half(state, work, temp, nbr, nnb, nb_dwr, nb_w, mat, opts, n_active)
+            st.force_pass_half(state, work, side, temp, nbr, nnb, nb_dwr, nb_w, mat, opts, n_active)
         else:
             st.force_pass(state, work, temp, nbr, nnb, nb_dwr, nb_w, mat, opts, n_active)
         v_max, u_max, w_viscous, fx, fy, w_tool, w_friction, w_normal = st.motion_pass(

@@ -43,7 +43,12 @@ PENETRATION_LIMIT_DX = 1.0  # deeper than one spacing inside the tool is a faile
 # machine at load average ~9 (2026-12-13: 480 → 1.7–1.9e6 vs 0.8–1.2e6 PU/s, 1062 →
 # 1.6–2.3e6 vs 0.8–1.0e6, 2850 → 1.3–1.4e6 vs 0.6e6). The floor keeps tiny verification
 # scenes single-threaded.
-PARALLEL_MIN_PARTICLES = 1000
+# Since the half-pair passes (step.py) one thread does about half the pair work it did, which
+# moved the break-even up (idle Intel Xeon, 2026-12-13, default Ti6Al4V, start of the cut, 1 vs
+# 2 threads: 1 062 particles 2.9e6 vs 1.5e6 PU/s, 2 850 → 3.1e6 vs 2.7e6, 5 544 → 3.0e6 vs
+# 3.6e6, 11 220 → 3.0e6 vs 4.5e6): below 4 000 particles a second thread is a loss.
+PARALLEL_MIN_PARTICLES = 4000
+
 # Particle freezing (`physics.freeze`, off by default: see scene_fields.py): at every chunk boundary a particle is frozen — kept
 # as a neighbour, with its state, but not advanced — when it is
 #   (1) far ahead of the edge and undeformed (x < x_edge − D, ε_p = 0), or far behind it and
@@ -152,6 +157,7 @@ class CuttingRun:
         self.series: list[np.ndarray] = []
         self.dt_min, self.dt_max = math.inf, 0.0
         self.compile_s = 0.0
+        self.side = None  # the half-pair passes' rows (chunk_side), for the current threads
         self.wall_s = 0.0
         self.max_contact_temp = -math.inf
         self.freeze_on = bool(phys["freeze"])
@@ -171,8 +177,14 @@ class CuttingRun:
         return ch.run_chunk(
             self.state, self.work, self.temp, self.dmg, ns.grid, ns.cell_start, ns.cell_count, ns.cell_particles,
             ns.particle_cell, *ns.lists(), self.mat, self.opts, self.tool, self.ledger, self.penetration,
-            self.clock, t_stop, *self.buffers, self.n_active,
+            self.clock, t_stop, *self.buffers, self._side(), self.n_active,
         )  # fmt: skip
+
+    def _side(self) -> np.ndarray:
+        threads = numba.get_num_threads()
+        if self.side is None or self.side.shape[0] != threads:
+            self.side = chunk_side(self.state.shape[1])
+        return self.side
 
     def warm_up(self) -> None:
         """Compile (or load from the cache) the loop with a zero-step call: that is compile_s."""
@@ -414,10 +426,14 @@ class CuttingRun:
 
 
 def half_pairs() -> float:
-    """1.0 when Numba runs on one thread: the chunk then evaluates each pair once (step.py's
-    half-pair passes, about half the pair work); with more threads every pair is evaluated from
-    both sides so that each parallel iteration writes only its own particle."""
-    return 1.0 if numba.get_num_threads() == 1 else 0.0
+    """1.0: the chunk evaluates each pair once (step.py's half-pair passes, about half the pair
+    work), one block of particles per thread; 0.0 would take the full-list passes."""
+    return 1.0
+
+
+def chunk_side(n: int) -> np.ndarray:
+    """The half-pair passes' `side` rows for the threads Numba runs on now."""
+    return st.half_side_buffer(numba.get_num_threads(), n)
 
 
 def options(h, dx, phys, thermal, damage_on, friction, d0, wave_speed, heat_dt) -> np.ndarray:

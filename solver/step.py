@@ -24,6 +24,7 @@ Fixed particles (state[FIXED] = 1) keep their prescribed velocity but otherwise 
 
 import math
 
+import numpy as np
 from numba import njit, prange
 
 from solver import fields as f
@@ -61,7 +62,7 @@ O_HEAT_DT = 15  # conduction time-step limit, s (inf when not conducting)
 O_REINIT = 16  # MLS density re-initialisation interval in steps (0 = off)
 O_CONTACT = 17  # 1 = a tool is present
 O_MOMENTUM_CORRECTION = 18  # 1 = corrected-gradient momentum and energy equations (force_pass)
-O_HALF_PAIRS = 19  # 1 = the serial half-pair passes (set per chunk by the driver, see below)
+O_HALF_PAIRS = 19  # 1 = the half-pair passes (below), each pair once (set per chunk by the driver)
 O_SIZE = 20
 
 # Correction-matrix eigenvalue below which a particle counts as free surface (interior ≈ 1,
@@ -306,36 +307,48 @@ def force_pass(state, work, temp, nbr, nnb, nb_dwr, nb_w, mat, opts, n_active=-1
 
 
 # -- the half-pair passes ---------------------------------------------------------------------
-# One thread: each pair i < j is evaluated once and its terms go to both particles (t_ji = −t_ij,
-# ∇_j W_ji = −∇_i W_ij), half the pair work of the full-list passes above, which evaluate every
-# pair from both sides so that each parallel iteration writes only its own particle. Same
-# equations, same operands; only the order of the sums differs (rounding). The driver selects
-# them per chunk when Numba runs on one thread and the density re-initialisation (which reads
-# the full list) is off. The list they leave in nbr/nnb holds each pair once, under its lower
-# index. A frozen particle j ≥ n_active takes nothing from its pairs (its L_j, σ_j are kept).
+# Each pair i < j is evaluated once and its terms go to both particles (t_ji = −t_ij,
+# ∇_j W_ji = −∇_i W_ij): half the pair work of the full-list passes above, which evaluate every
+# pair from both sides. Same equations, same operands; only the order of the sums differs
+# (rounding). The chunk uses them unless the density re-initialisation (which reads the full
+# list) is on; the list they leave in nbr/nnb holds each pair once, under its lower index. A
+# frozen particle j ≥ n_active takes nothing from its pairs (its L_j, σ_j are kept).
+# Threads: the particles (in cell order, so a block is a band of the workpiece) are cut into
+# side.shape[0] contiguous blocks, one thread each. A term for a particle j of the block's own
+# range is added in place; one for a j beyond it goes into that block's rows of `side`
+# (HALF_SIDE_ROWS × n, zero between passes), which the closing loop adds in and clears, so no
+# two threads write the same element. One block (one thread) never writes `side`.
+HALF_SIDE_ROWS = 7
+GRADIENT_SUMS = (f.LXX, f.LXY, f.LYY, f.GXX, f.GXY, f.GYX, f.GYY)  # M_i, G_i while summing
+FORCE_SUMS = (f.AX, f.AY, f.DE, f.VISC_DE, f.XSPH_X, f.XSPH_Y, f.DT_COND)
+
+
+def half_side_buffer(threads: int, n: int) -> np.ndarray:
+    """The zeroed `side` rows of the half-pair passes: one block per thread ((1, 7, 1) for one
+    thread, which never writes them)."""
+    return (
+        np.zeros((threads, HALF_SIDE_ROWS, n)) if threads > 1 else np.zeros((1, HALF_SIDE_ROWS, 1))
+    )
 
 
 @njit(cache=True, fastmath=PAIR_FASTMATH)
-def gradient_pass_half(state, work, vl, vnn, nbr, nnb, nb_dwr, nb_w, opts, n_active=-1):
-    """gradient_pass on the half list: the sums M_i and G_i are accumulated in
-    work[LXX, LXY, LYY] and work[GXX..GYY] and finished by `finish_gradient`."""
-    n = state.shape[1] if n_active < 0 else n_active
+def gradient_half_block(state, work, side_b, vl, vnn, nbr, nnb, nb_dwr, nb_w, opts, n, lo, hi):
+    """The pairs of the particles lo ≤ i < hi: their W, ∇W into nbr/nnb/nb_w/nb_dwr, the sums
+    M_i and G_i of both particles into work[GRADIENT_SUMS] (j < hi) or side_b (j ≥ hi)."""
     h = opts[O_H]
-    correct = opts[O_KERNEL_CORRECTION] != 0.0
-    keep_l = opts[O_MOMENTUM_CORRECTION] != 0.0
     inv_h = 1.0 / h
     sigma = sigma_2d(h)
     r2_max = 4.0 * h * h
-    for i in range(n):
-        for r in (f.LXX, f.LXY, f.LYY, f.GXX, f.GXY, f.GYX, f.GYY):
+    for i in range(lo, hi):
+        for r in GRADIENT_SUMS:
             work[r, i] = 0.0
-    for i in range(n):
+    for i in range(lo, hi):
         xi = state[f.X, i]
         yi = state[f.Y, i]
         vxi = state[f.VX, i]
         vyi = state[f.VY, i]
         vol_i = state[f.MASS, i] / state[f.RHO, i]
-        m00 = work[f.LXX, i]  # what the pairs j < i have already added
+        m00 = work[f.LXX, i]  # what the pairs j < i of this block have already added
         m01 = work[f.LXY, i]
         m11 = work[f.LYY, i]
         g00 = work[f.GXX, i]
@@ -346,7 +359,7 @@ def gradient_pass_half(state, work, vl, vnn, nbr, nnb, nb_dwr, nb_w, opts, n_act
         for a in range(vnn[i]):
             j = vl[i, a]
             if j < i:
-                continue
+                continue  # (a full Verlet list: that pair belongs to j)
             dx = xi - state[f.X, j]
             dy = yi - state[f.Y, j]
             r2 = dx * dx + dy * dy
@@ -369,9 +382,12 @@ def gradient_pass_half(state, work, vl, vnn, nbr, nnb, nb_dwr, nb_w, opts, n_act
             g01 += dvx * gy
             g10 += dvy * gx
             g11 += dvy * gy
-            if j < n:  # j's sums: V_i (x_j − x_i) ⊗ ∇_j W_ji = V_i (x_i − x_j) ⊗ ∇_i W_ij, etc.
-                hx = vol_i * dx * dwr
-                hy = vol_i * dy * dwr
+            if j >= n:
+                continue
+            # j's sums: V_i (x_j − x_i) ⊗ ∇_j W_ji = V_i (x_i − x_j) ⊗ ∇_i W_ij, likewise G
+            hx = vol_i * dx * dwr
+            hy = vol_i * dy * dwr
+            if j < hi:
                 work[f.LXX, j] -= dx * hx
                 work[f.LXY, j] -= dx * hy
                 work[f.LYY, j] -= dy * hy
@@ -379,6 +395,14 @@ def gradient_pass_half(state, work, vl, vnn, nbr, nnb, nb_dwr, nb_w, opts, n_act
                 work[f.GXY, j] += dvx * hy
                 work[f.GYX, j] += dvy * hx
                 work[f.GYY, j] += dvy * hy
+            else:
+                side_b[0, j] -= dx * hx
+                side_b[1, j] -= dx * hy
+                side_b[2, j] -= dy * hy
+                side_b[3, j] += dvx * hx
+                side_b[4, j] += dvx * hy
+                side_b[5, j] += dvy * hx
+                side_b[6, j] += dvy * hy
         nnb[i] = k
         work[f.LXX, i] = m00
         work[f.LXY, i] = m01
@@ -387,7 +411,29 @@ def gradient_pass_half(state, work, vl, vnn, nbr, nnb, nb_dwr, nb_w, opts, n_act
         work[f.GXY, i] = g01
         work[f.GYX, i] = g10
         work[f.GYY, i] = g11
-    for i in range(n):
+
+
+@njit(cache=True, fastmath=PAIR_FASTMATH, parallel=True)
+def gradient_pass_half(state, work, side, vl, vnn, nbr, nnb, nb_dwr, nb_w, opts, n_active=-1):
+    """gradient_pass on the half list, one block of particles per row of `side`; the sums
+    are finished by `finish_gradient`."""
+    n = state.shape[1] if n_active < 0 else n_active
+    correct = opts[O_KERNEL_CORRECTION] != 0.0
+    keep_l = opts[O_MOMENTUM_CORRECTION] != 0.0
+    blocks = side.shape[0]
+    if blocks == 1:
+        gradient_half_block(state, work, side[0], vl, vnn, nbr, nnb, nb_dwr, nb_w, opts, n, 0, n)
+    else:
+        for b in prange(blocks):
+            gradient_half_block(
+                state, work, side[b], vl, vnn, nbr, nnb, nb_dwr, nb_w, opts, n,
+                b * n // blocks, (b + 1) * n // blocks,
+            )  # fmt: skip
+    for i in prange(n):
+        for b in range(blocks - 1):  # the last block writes nothing beyond itself
+            for q in range(HALF_SIDE_ROWS):
+                work[GRADIENT_SUMS[q], i] += side[b, q, i]
+                side[b, q, i] = 0.0
         finish_gradient(
             state, work, i, work[f.LXX, i], work[f.LXY, i], work[f.LYY, i], work[f.GXX, i],
             work[f.GXY, i], work[f.GYX, i], work[f.GYY, i], correct, keep_l,
@@ -395,9 +441,9 @@ def gradient_pass_half(state, work, vl, vnn, nbr, nnb, nb_dwr, nb_w, opts, n_act
 
 
 @njit(cache=True, fastmath=PAIR_FASTMATH)
-def force_pass_half(state, work, temp, nbr, nnb, nb_dwr, nb_w, mat, opts, n_active=-1):
-    """force_pass on the half list of gradient_pass_half (same equations, see force_pass)."""
-    n = state.shape[1] if n_active < 0 else n_active
+def force_half_block(state, work, side_b, temp, nbr, nnb, nb_dwr, nb_w, mat, opts, n, lo, hi):
+    """The pair terms of the particles lo ≤ i < hi for both particles of each pair, into
+    work[FORCE_SUMS] (j < hi) or side_b (j ≥ hi); conduction still as ρ c_p dT/dt."""
     h = opts[O_H]
     c = opts[O_WAVE_SPEED]
     alpha = opts[O_AV_ALPHA]
@@ -408,10 +454,10 @@ def force_pass_half(state, work, temp, nbr, nnb, nb_dwr, nb_w, mat, opts, n_acti
     conduct = opts[O_THERMAL] == THERMAL_CONDUCTION
     k_th = mat[mp.CONDUCTIVITY]
     momentum_correct = opts[O_MOMENTUM_CORRECTION] != 0.0
-    for i in range(n):
-        for r in (f.AX, f.AY, f.DE, f.VISC_DE, f.XSPH_X, f.XSPH_Y, f.DT_COND):
+    for i in range(lo, hi):
+        for r in FORCE_SUMS:
             work[r, i] = 0.0
-    for i in range(n):
+    for i in range(lo, hi):
         xi = state[f.X, i]
         yi = state[f.Y, i]
         vxi = state[f.VX, i]
@@ -425,7 +471,7 @@ def force_pass_half(state, work, temp, nbr, nnb, nb_dwr, nb_w, mat, opts, n_acti
         lxy_i = work[f.LXY, i]
         lyy_i = work[f.LYY, i]
         ti = temp[i] if conduct else 0.0
-        ax = work[f.AX, i]  # what the pairs j < i have already added
+        ax = work[f.AX, i]  # what the pairs j < i of this block have already added
         ay = work[f.AY, i]
         de = work[f.DE, i]
         de_visc = work[f.VISC_DE, i]
@@ -467,23 +513,35 @@ def force_pass_half(state, work, temp, nbr, nnb, nb_dwr, nb_w, mat, opts, n_acti
             ay += mj * ty
             de -= mj * w_i
             de_visc += mj * p_visc
+            xs_jx = 0.0
+            xs_jy = 0.0
             if eps_xsph > 0.0:
                 xs_x -= xsph_pair(eps_xsph, mj, rho_mean, vdx, wij)
                 xs_y -= xsph_pair(eps_xsph, mj, rho_mean, vdy, wij)
+                xs_jx = xsph_pair(eps_xsph, mi, rho_mean, vdx, wij)
+                xs_jy = xsph_pair(eps_xsph, mi, rho_mean, vdy, wij)
+            heat_j = 0.0
             if conduct:
                 heat += brookshaw_pair(ti, temp[j], mj / rhoj, r2 * dwr, r2, h, k_th)
-            if j < n:
+                heat_j = brookshaw_pair(temp[j], ti, mi / rhoi, r2 * dwr, r2, h, k_th)
+            if j >= n:
+                continue
+            if j < hi:
                 work[f.AX, j] -= mi * tx
                 work[f.AY, j] -= mi * ty
                 work[f.DE, j] -= mi * w_j
                 work[f.VISC_DE, j] += mi * p_visc
-                if eps_xsph > 0.0:
-                    work[f.XSPH_X, j] += xsph_pair(eps_xsph, mi, rho_mean, vdx, wij)
-                    work[f.XSPH_Y, j] += xsph_pair(eps_xsph, mi, rho_mean, vdy, wij)
-                if conduct:
-                    work[f.DT_COND, j] += brookshaw_pair(
-                        temp[j], ti, mi / rhoi, r2 * dwr, r2, h, k_th
-                    )
+                work[f.XSPH_X, j] += xs_jx
+                work[f.XSPH_Y, j] += xs_jy
+                work[f.DT_COND, j] += heat_j
+            else:
+                side_b[0, j] -= mi * tx
+                side_b[1, j] -= mi * ty
+                side_b[2, j] -= mi * w_j
+                side_b[3, j] += mi * p_visc
+                side_b[4, j] += xs_jx
+                side_b[5, j] += xs_jy
+                side_b[6, j] += heat_j
         work[f.AX, i] = ax
         work[f.AY, i] = ay
         work[f.DE, i] = de
@@ -491,10 +549,32 @@ def force_pass_half(state, work, temp, nbr, nnb, nb_dwr, nb_w, mat, opts, n_acti
         work[f.XSPH_X, i] = xs_x
         work[f.XSPH_Y, i] = xs_y
         work[f.DT_COND, i] = heat
-    if conduct:
-        cp = mat[mp.CP]
-        for i in range(n):
-            work[f.DT_COND, i] = work[f.DT_COND, i] / (state[f.RHO, i] * cp)
+
+
+@njit(cache=True, fastmath=PAIR_FASTMATH, parallel=True)
+def force_pass_half(state, work, side, temp, nbr, nnb, nb_dwr, nb_w, mat, opts, n_active=-1):
+    """force_pass on the half list of gradient_pass_half (same equations, see force_pass), one
+    block of particles per row of `side`."""
+    n = state.shape[1] if n_active < 0 else n_active
+    conduct = opts[O_THERMAL] == THERMAL_CONDUCTION
+    cp = mat[mp.CP]
+    blocks = side.shape[0]
+    if blocks == 1:
+        force_half_block(state, work, side[0], temp, nbr, nnb, nb_dwr, nb_w, mat, opts, n, 0, n)
+    else:
+        for b in prange(blocks):
+            force_half_block(
+                state, work, side[b], temp, nbr, nnb, nb_dwr, nb_w, mat, opts, n,
+                b * n // blocks, (b + 1) * n // blocks,
+            )  # fmt: skip
+    if blocks > 1 or conduct:
+        for i in prange(n):
+            for b in range(blocks - 1):
+                for q in range(HALF_SIDE_ROWS):
+                    work[FORCE_SUMS[q], i] += side[b, q, i]
+                    side[b, q, i] = 0.0
+            if conduct:
+                work[f.DT_COND, i] = work[f.DT_COND, i] / (state[f.RHO, i] * cp)
 
 
 @njit(cache=True, fastmath=False, parallel=True)

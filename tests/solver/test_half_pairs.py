@@ -1,5 +1,5 @@
-"""The half-pair passes (step.gradient_pass_half / force_pass_half, one thread) against the
-full-list passes: the same equations on the same operands, so every derived field agrees to
+"""The half-pair passes (step.gradient_pass_half / force_pass_half, one block of particles per
+thread) against the full-list passes: the same equations on the same operands, so every derived field agrees to
 round-off, on a jittered block where every L_i ≠ I and with every pair term on (corrected and
 plain stress, artificial viscosity and stress, XSPH, conduction), a frozen tail included."""
 
@@ -41,28 +41,36 @@ def random_block(momentum_correction):
     return b
 
 
-def passes(b, half, n_active):
-    """Gradient + force pass, full or half; the derived rows (a copy of work)."""
+def passes(b, blocks, n_active):
+    """Gradient + force pass, full (blocks = 0) or half on `blocks` blocks (more blocks than
+    threads is allowed: the blocks then run in turn, and every term that crosses a block
+    still goes through `side`); a copy of work and the step's list (nbr, nnb)."""
     work = b.work.copy()
     lists = [a.copy() for a in b.ns.lists()]
-    grad, force = (
-        (st.gradient_pass_half, st.force_pass_half) if half else (st.gradient_pass, st.force_pass)
-    )
-    grad(b.state, work, *lists, b.opts, n_active)
-    force(b.state, work, b.temp, *lists[2:], b.mat, b.opts, n_active)
-    return work, lists[2], lists[3]  # and the step's list (nbr, nnb)
+    if blocks:
+        n = b.state.shape[1]
+        side = np.zeros((blocks, st.HALF_SIDE_ROWS, n if blocks > 1 else 1))
+        st.gradient_pass_half(b.state, work, side, *lists, b.opts, n_active)
+        assert not side.any()  # added in and cleared for the next pass
+        st.force_pass_half(b.state, work, side, b.temp, *lists[2:], b.mat, b.opts, n_active)
+        assert not side.any()
+    else:
+        st.gradient_pass(b.state, work, *lists, b.opts, n_active)
+        st.force_pass(b.state, work, b.temp, *lists[2:], b.mat, b.opts, n_active)
+    return work, lists[2], lists[3]
 
 
 @pytest.mark.parametrize("corrected", [False, True])
 @pytest.mark.parametrize("frozen", [0, 40])
-def test_half_pairs_give_the_full_list_result(corrected, frozen):
+@pytest.mark.parametrize("blocks", [1, 2, 3])
+def test_half_pairs_give_the_full_list_result(corrected, frozen, blocks):
     b = random_block(corrected)
     n = b.state.shape[1]
     n_active = n - frozen if frozen else -1
     # a frozen particle keeps what its last active step left: mark it, the passes must not touch it
     b.work[:, n - frozen :] = 12345.0
-    full, nbr_full, nnb_full = passes(b, False, n_active)
-    half, _, nnb_half = passes(b, True, n_active)
+    full, nbr_full, nnb_full = passes(b, 0, n_active)
+    half, _, nnb_half = passes(b, blocks, n_active)
     m = n - frozen
     # each pair once, under its lower index: the pairs of two active particles are listed
     # twice in the full list, those with a frozen particle once (frozen ones have no list)
