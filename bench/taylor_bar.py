@@ -36,7 +36,7 @@ from solver import chunk as ch  # noqa: E402
 from solver import fields as f  # noqa: E402
 from solver import step as st  # noqa: E402
 from solver.block import Block  # noqa: E402
-from solver.driver import PARALLEL_MIN_PARTICLES, chunk_side, half_pairs  # noqa: E402
+from solver.driver import PARALLEL_MIN_PARTICLES, chunk_side  # noqa: E402
 from solver.materials import card_to_params, validate_card  # noqa: E402
 from solver.timestep import stable_dt  # noqa: E402
 
@@ -115,7 +115,6 @@ def advance(block: Block, steps: int, t_stop_s: float = math.inf) -> int:
     goes on from the same step (NeighbourSearch.grow)."""
     buffers = [np.zeros(steps) for _ in range(4)]
     ns = block.ns
-    block.opts[st.O_HALF_PAIRS] = half_pairs()  # as Block.run_until and the cut choose
     side = chunk_side(block.state.shape[1])
     done = 0
     while done < steps:

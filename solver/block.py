@@ -15,7 +15,7 @@ from solver import chunk as ch
 from solver import contact as ct
 from solver import fields as f
 from solver import step as st
-from solver.driver import PARALLEL_MIN_PARTICLES, chunk_side, half_pairs, options
+from solver.driver import PARALLEL_MIN_PARTICLES, chunk_side, options
 from solver.kernel import SUPPORT
 from solver.neighbours import NeighbourSearch, make_grid
 from solver.thermal import THERMAL_CONDUCTION, THERMAL_OFF
@@ -90,7 +90,6 @@ class Block:
     def _run_until(self, t_stop_s: float) -> None:
         while self.clock[ch.C_T] < t_stop_s:
             ns = self.ns
-            self.opts[st.O_HALF_PAIRS] = half_pairs()
             _, why = ch.run_chunk(
                 self.state, self.work, self.temp, self.dmg, ns.grid, ns.cell_start, ns.cell_count,
                 ns.cell_particles, ns.particle_cell, *ns.lists(), self.mat, self.opts,

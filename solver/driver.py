@@ -173,7 +173,6 @@ class CuttingRun:
     # -- the loop ---------------------------------------------------------------------------
     def _chunk(self, t_stop: float) -> tuple[int, int]:
         ns = self.ns
-        self.opts[st.O_HALF_PAIRS] = half_pairs()
         return ch.run_chunk(
             self.state, self.work, self.temp, self.dmg, ns.grid, ns.cell_start, ns.cell_count, ns.cell_particles,
             ns.particle_cell, *ns.lists(), self.mat, self.opts, self.tool, self.ledger, self.penetration,
@@ -425,12 +424,6 @@ class CuttingRun:
         }
 
 
-def half_pairs() -> float:
-    """1.0: the chunk evaluates each pair once (step.py's half-pair passes, about half the pair
-    work), one block of particles per thread; 0.0 would take the full-list passes."""
-    return 1.0
-
-
 def chunk_side(n: int) -> np.ndarray:
     """The half-pair passes' `side` rows for the threads Numba runs on now."""
     return st.half_side_buffer(numba.get_num_threads(), n)
@@ -461,4 +454,7 @@ def options(h, dx, phys, thermal, damage_on, friction, d0, wave_speed, heat_dt) 
     # without the kernel correction the consistent force is the plain symmetric one
     correct = phys["momentum_correction"] and phys["kernel_correction"]
     o[st.O_MOMENTUM_CORRECTION] = 1.0 if correct else 0.0
+    # each pair evaluated once, one block of particles per thread (step.py's half-pair passes;
+    # 0 takes the full-list passes: the same equations, kept for A/B timing and the tests)
+    o[st.O_HALF_PAIRS] = 1.0
     return o

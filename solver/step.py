@@ -62,7 +62,7 @@ O_HEAT_DT = 15  # conduction time-step limit, s (inf when not conducting)
 O_REINIT = 16  # MLS density re-initialisation interval in steps (0 = off)
 O_CONTACT = 17  # 1 = a tool is present
 O_MOMENTUM_CORRECTION = 18  # 1 = corrected-gradient momentum and energy equations (force_pass)
-O_HALF_PAIRS = 19  # 1 = the half-pair passes (below), each pair once (set per chunk by the driver)
+O_HALF_PAIRS = 19  # 1 = the half-pair passes (below), each pair once (driver.options: on)
 O_SIZE = 20
 
 # Correction-matrix eigenvalue below which a particle counts as free surface (interior ≈ 1,
