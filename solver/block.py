@@ -88,13 +88,14 @@ class Block:
             numba.set_num_threads(threads)
 
     def _run_until(self, t_stop_s: float) -> None:
+        side = chunk_side(self.state.shape[1])  # the threads are fixed for this call
         while self.clock[ch.C_T] < t_stop_s:
             ns = self.ns
             _, why = ch.run_chunk(
                 self.state, self.work, self.temp, self.dmg, ns.grid, ns.cell_start, ns.cell_count,
                 ns.cell_particles, ns.particle_cell, *ns.lists(), self.mat, self.opts,
                 self.tool, self.ledger, self.penetration, self.clock, t_stop_s, *self.buffers,
-                chunk_side(self.state.shape[1]),
+                side,
             )  # fmt: skip
             if why == ch.NEIGHBOUR_OVERFLOW and ns.grow():
                 continue

@@ -19,6 +19,9 @@ old state is forward Euler for the elastic oscillator and grows without bound.)
    corrected gradient of each side (Bonet & Lok 1999, in ρ² form; see force_pass);
    Π and R keep ∇_i W_ij;
 5. `motion_pass`: tool contact (contact.py), v, x, e, conduction and friction heat.
+Steps 2 and 4 run by default as the half-pair passes (`gradient_pass_half`, `force_pass_half`,
+below): the same equations with each pair evaluated once; the full-list passes serve the MLS
+re-initialisation, which reads the full list.
 Fixed particles (state[FIXED] = 1) keep their prescribed velocity but otherwise take part.
 """
 

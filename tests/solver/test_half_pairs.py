@@ -12,24 +12,17 @@ from solver import step as st
 from solver.block import Block
 from solver.neighbours import gather_neighbours
 from solver.thermal import THERMAL_CONDUCTION
-from solver.workpiece import rectangle
-from tests.solver.test_physics_gradient import DX, elastic_material
+from tests.solver.test_momentum_correction import jittered_lattice
+from tests.solver.test_physics_gradient import DX
 
 GRADIENT_ROWS = (f.GXX, f.GXY, f.GYX, f.GYY, f.LXX, f.LXY, f.LYY)
 FORCE_ROWS = (f.AX, f.AY, f.DE, f.VISC_DE, f.XSPH_X, f.XSPH_Y, f.DT_COND)
 
 
 def random_block(momentum_correction):
-    mat = elastic_material()
+    mat, state, rng = jittered_lattice(16, 11, 11, 5.0)
     mat[mp.CONDUCTIVITY] = 7.0
-    state = rectangle(0.0, 0.0, 16, 11, DX, mat)
-    rng = np.random.default_rng(11)
     n = state.shape[1]
-    state[f.X] += rng.uniform(-0.2, 0.2, n) * DX
-    state[f.Y] += rng.uniform(-0.2, 0.2, n) * DX
-    state[f.RHO] *= 1.0 + rng.uniform(-0.01, 0.01, n)
-    state[f.VX] = rng.normal(0.0, 5.0, n)
-    state[f.VY] = rng.normal(0.0, 5.0, n)
     temp = 300.0 + rng.uniform(0.0, 200.0, n)
     b = Block(state, mat, DX, thermal=THERMAL_CONDUCTION, temperature_k=temp,
               artificial_stress=True, xsph=True, momentum_correction=momentum_correction)  # fmt: skip

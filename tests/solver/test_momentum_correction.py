@@ -16,18 +16,27 @@ from tests.solver.test_physics_gradient import DX, elastic_material
 from tests.solver.test_verification_plate import oscillating_plate
 
 
-def jittered_block(**physics):
-    """A 14 × 10 block with jittered positions (so every L_i ≠ I, free surface included),
-    random velocities, random σ/ρ² and artificial stress R, and this step's gradient pass."""
+def jittered_lattice(nx, ny, seed, speed_m_s):
+    """(material, state, rng): an nx × ny elastic block with positions jittered by ±0.2 dx
+    (so every L_i ≠ I, free surface included), densities by ±1 %, and random velocities of
+    standard deviation `speed_m_s`; the generator goes on for the caller's random fields."""
     mat = elastic_material()
-    state = rectangle(0.0, 0.0, 14, 10, DX, mat)
-    rng = np.random.default_rng(7)
+    state = rectangle(0.0, 0.0, nx, ny, DX, mat)
+    rng = np.random.default_rng(seed)
     n = state.shape[1]
     state[f.X] += rng.uniform(-0.2, 0.2, n) * DX
     state[f.Y] += rng.uniform(-0.2, 0.2, n) * DX
     state[f.RHO] *= 1.0 + rng.uniform(-0.01, 0.01, n)
-    state[f.VX] = rng.normal(0.0, 1.0, n)
-    state[f.VY] = rng.normal(0.0, 1.0, n)
+    state[f.VX] = rng.normal(0.0, speed_m_s, n)
+    state[f.VY] = rng.normal(0.0, speed_m_s, n)
+    return mat, state, rng
+
+
+def jittered_block(**physics):
+    """A 14 × 10 jittered block (`jittered_lattice`), random σ/ρ² and artificial stress R, and
+    this step's gradient pass."""
+    mat, state, rng = jittered_lattice(14, 10, 7, 1.0)
+    n = state.shape[1]
     b = Block(state, mat, DX, artificial_stress=True, **physics)
     b.gradients()  # bins, gathers, gradient pass (and L_i when the option is on)
     for row in (f.SIG_XX, f.SIG_YY, f.SIG_XY):
