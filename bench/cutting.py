@@ -62,7 +62,7 @@ def run_bytes(run: CuttingRun) -> int:
     arrays = [run.state, run.work, run.temp, run.dmg, run.penetration, *run.buffers]
     ns = run.ns
     arrays += [ns.cell_start, ns.cell_count, ns.cell_particles, ns.particle_cell, *ns.lists()]
-    arrays.append(run._side())  # the half-pair passes' rows, one block per thread
+    arrays.append(run.side)  # the half-pair passes' rows, one block per thread
     return sum(a.nbytes for a in arrays)
 
 
@@ -101,7 +101,7 @@ def profile_steps(run: CuttingRun, steps: int) -> dict[str, float]:
         0.0,
     )
     half = o[st.O_HALF_PAIRS] != 0.0 and reinit == 0  # as chunk.run_chunk chooses
-    side = run._side()
+    side = run.side
     if half:
 
         def gradient_pass(*a):
@@ -120,7 +120,7 @@ def profile_steps(run: CuttingRun, steps: int) -> dict[str, float]:
             )
             gather_neighbours(
                 s, ns.grid, ns.cell_start, ns.cell_particles, ns.particle_cell, ns.vl, ns.vnn,
-                r_list,
+                r_list, -1, half,
             )  # fmt: skip
             moved = 0.0
         t1 = time.perf_counter()
@@ -175,7 +175,7 @@ def whole_cut(tier, ppc, threads) -> dict:
 def measure(tier, ppc, steps, threads, profile, length_mm=None) -> dict:
     run = make_run(tier, ppc, length_mm)
     n = run.state.shape[1]
-    numba.set_num_threads(threads)
+    run.use_threads(threads, min_particles=0)  # the threads asked for, whatever the size
     advance_to_contact(run)
     done, wall, cpu = timed_steps(run, steps)
     v = run.scene.si["cutting_speed_m_s"]
@@ -184,7 +184,8 @@ def measure(tier, ppc, steps, threads, profile, length_mm=None) -> dict:
         "tier": tier,
         "ppc": run.scene.data["resolution"]["particles_per_chip"],
         "particles": n,
-        "threads": threads,
+        "threads": run.gauge.wanted,
+        "threads_reduced_readings": run.gauge.reduced_readings,  # chunks the load took one
         "steps": done,
         "wall_s": wall,
         "pu_per_s": n * done / wall,

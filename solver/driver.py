@@ -29,6 +29,7 @@ from solver.errors import InstabilityError
 from solver.kernel import w
 from solver.neighbours import NeighbourSearch, cell_order, make_grid
 from solver.thermal import THERMAL_ADIABATIC, THERMAL_CONDUCTION, THERMAL_OFF
+from solver.threads import CoreGauge
 from solver.timestep import heat_dt_limit, stable_dt, wave_speed_m_s
 from solver.workpiece import lattice
 
@@ -47,6 +48,10 @@ PENETRATION_LIMIT_DX = 1.0  # deeper than one spacing inside the tool is a faile
 # moved the break-even up (idle Intel Xeon, 2026-12-13, default Ti6Al4V, start of the cut, 1 vs
 # 2 threads: 1 062 particles 2.9e6 vs 1.5e6 PU/s, 2 850 → 3.1e6 vs 2.7e6, 5 544 → 3.0e6 vs
 # 3.6e6, 11 220 → 3.0e6 vs 4.5e6): below 4 000 particles a second thread is a loss.
+# With libgomp's spin-then-sleep wait and the load gauge (solver/threads.py, 2026-12-14, idle,
+# 3 000 steps) 1 062 particles ran 2.6–2.9e6 PU/s on one thread and 2.9–4.7e6 on two: a gain
+# on average but not a dependable one, and the floor also keeps a small scene's result
+# independent of the machine's core count (the half-pair blocks follow the threads).
 PARALLEL_MIN_PARTICLES = 4000
 
 # Particle freezing (`physics.freeze`, off by default: see scene_fields.py): at every chunk boundary a particle is frozen — kept
@@ -76,9 +81,8 @@ def simulate(scene, progress: Callable[[float, dict], Any] | None = None, out_di
     """Run one orthogonal cut of a validated `solver.Scene`; returns a `solver.RunResult`."""
     from solver.outputs import build_result, write_outputs
 
-    run = CuttingRun(scene)
     threads = numba.get_num_threads()
-    numba.set_num_threads(1 if run.state.shape[1] < PARALLEL_MIN_PARTICLES else threads)
+    run = CuttingRun(scene)  # the threads it runs on: CuttingRun.use_threads
     try:
         run.warm_up()
         run.advance_to_end(progress)
@@ -157,7 +161,7 @@ class CuttingRun:
         self.series: list[np.ndarray] = []
         self.dt_min, self.dt_max = math.inf, 0.0
         self.compile_s = 0.0
-        self.side = None  # the half-pair passes' rows (chunk_side), for the current threads
+        self.use_threads(numba.get_num_threads())
         self.wall_s = 0.0
         self.max_contact_temp = -math.inf
         self.freeze_on = bool(phys["freeze"])
@@ -172,18 +176,22 @@ class CuttingRun:
 
     # -- the loop ---------------------------------------------------------------------------
     def _chunk(self, t_stop: float) -> tuple[int, int]:
+        numba.set_num_threads(self.gauge.threads_now())
         ns = self.ns
         return ch.run_chunk(
             self.state, self.work, self.temp, self.dmg, ns.grid, ns.cell_start, ns.cell_count, ns.cell_particles,
             ns.particle_cell, *ns.lists(), self.mat, self.opts, self.tool, self.ledger, self.penetration,
-            self.clock, t_stop, *self.buffers, self._side(), self.n_active,
+            self.clock, t_stop, *self.buffers, self.side, self.n_active,
         )  # fmt: skip
 
-    def _side(self) -> np.ndarray:
-        threads = numba.get_num_threads()
-        if self.side is None or self.side.shape[0] != threads:
-            self.side = chunk_side(self.state.shape[1])
-        return self.side
+    def use_threads(self, threads: int, min_particles: int = PARALLEL_MIN_PARTICLES) -> None:
+        """Run on up to `threads` threads (one below `min_particles`): that many blocks of the
+        half-pair passes for the whole run, executed on as many threads as the load leaves
+        free before each chunk (threads.CoreGauge; the trajectory does not depend on it).
+        Call before the first chunk."""
+        wanted = 1 if self.state.shape[1] < min_particles else max(1, int(threads))
+        self.gauge = CoreGauge(wanted)
+        self.side = st.half_side_buffer(wanted, self.state.shape[1])
 
     def warm_up(self) -> None:
         """Compile (or load from the cache) the loop with a zero-step call: that is compile_s."""
@@ -401,6 +409,8 @@ class CuttingRun:
             "dt_min_s": self.dt_min,
             "dt_max_s": self.dt_max,
             "wall_s": self.wall_s,
+            "threads": self.gauge.wanted,
+            "threads_reduced_readings": self.gauge.reduced_readings,
             "compile_s": self.compile_s,
             "particles": n,
             "particle_updates": self.particle_updates,
@@ -425,7 +435,7 @@ class CuttingRun:
 
 
 def chunk_side(n: int) -> np.ndarray:
-    """The half-pair passes' `side` rows for the threads Numba runs on now."""
+    """The half-pair passes' `side` rows for the threads Numba runs on now (Block, benches)."""
     return st.half_side_buffer(numba.get_num_threads(), n)
 
 

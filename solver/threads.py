@@ -1,25 +1,104 @@
-"""Thread pool settings for the compiled loop, applied before Numba starts its pool.
+"""How the compiled loop's threads wait, and how many of them a cut runs on.
 
-GNU OpenMP threads spin-wait between parallel regions by default (`OMP_WAIT_POLICY=active`).
-A step is five short parallel regions, so when another process holds a core (a second
-worker, the API, a test run) a spinning thread steals the time its partner needs and the
-2-thread loop runs several times slower than one thread. Measured on the 2-core test machine
-at load average ~9 (bench/cutting.py, 25 110 particles, 2 threads, 2026-12-13): OpenMP
-active 2.6e5 PU/s, OpenMP passive 1.29e6 PU/s, workqueue layer 8.7e5 PU/s, one thread
-5.4e5 PU/s. So Kerf makes `passive` the default; a user's own `OMP_WAIT_POLICY` is kept.
-libgomp reads the variable when Numba loads it (the first parallel call), so setting it at
-import is early enough.
+A step is six short parallel regions (step.py). Between two regions GNU OpenMP's threads wait
+for the next one; how they wait decides whether a second thread pays:
+
+- spinning (libgomp's default: GOMP_SPINCOUNT = 300 000 polls, then sleep) hands the next
+  region over in microseconds, but when another process holds a core the spinning thread
+  steals the time its partner needs;
+- sleeping (`OMP_WAIT_POLICY=passive`) costs a futex wake-up per region and per barrier.
+
+Measured on the idle 2-core Intel Xeon test machine (2026-12-14, `bench/taylor_bar.py
+--scale 4 --steps 400 --threads 2`, 22 151 particles, three runs each): passive 3.0–3.4e6
+PU/s, active 4.07–4.12e6, libgomp default 3.97–4.16e6, GOMP_SPINCOUNT = 30 000 3.4–4.1e6,
+10 000 2.6–3.2e6, 1 000 2.4–2.7e6; one thread 2.5–2.7e6. With a busy loop on the other core
+(200 steps): passive 2.50e6, active 1.47e6, default 1.17e6, GOMP_SPINCOUNT = 3 000 2.11e6;
+one thread 2.58e6. No fixed policy is best in both cases, so Kerf keeps libgomp's default
+(spin, then sleep) and instead runs a cut on fewer threads while the rest of the machine is
+busy: `CoreGauge` reads, before each compiled chunk, how many cores the other processes used
+since the last chunk (Linux /proc/stat less this process's own CPU time) and the cut runs on
+the cores left over. A user's own OMP_WAIT_POLICY or GOMP_SPINCOUNT is kept.
+
+The number of *blocks* of the half-pair passes (the `side` rows, step.py) is fixed for the
+whole run; only the number of threads executing them changes. Every sum of the step is
+then evaluated in the same order whatever the thread count, so a cut's trajectory does not
+depend on the load (the force and energy totals, prange reductions, differ by round-off).
 """
 
 from __future__ import annotations
 
 import os
+import time
 
-DEFAULT_OMP_WAIT_POLICY = "passive"
+# libgomp reads these when Numba loads it (the first parallel call); nothing to set at import,
+# the default (spin, then sleep) is the policy. Kept as a name for the tests and the docs.
+WAIT_POLICY = os.environ.get("OMP_WAIT_POLICY", "libgomp default")
+
+# A second reading closer than this to the last one keeps the last decision: a chunk of a few
+# milliseconds says nothing reliable about the load.
+MIN_INTERVAL_S = 0.2
+# Another process counts as holding a core from this share of it on.
+BUSY_CORE_SHARE = 0.5
 
 
-def configure() -> str:
-    return os.environ.setdefault("OMP_WAIT_POLICY", DEFAULT_OMP_WAIT_POLICY)
+def _machine_busy_s() -> float | None:
+    """CPU seconds all processes (and the hypervisor's steal) have used since boot; None
+    where /proc/stat is not there (not Linux): the gauge then never reduces the threads."""
+    try:
+        with open("/proc/stat", "rb") as fh:
+            fields = fh.readline().split()
+    except OSError:
+        return None
+    if not fields or fields[0] != b"cpu":
+        return None
+    # user nice system idle iowait irq softirq steal (guest is already in user)
+    ticks = [int(v) for v in fields[1:9]]
+    busy = sum(ticks) - ticks[3] - ticks[4]
+    return busy / os.sysconf("SC_CLK_TCK")
 
 
-WAIT_POLICY = configure()
+def _own_cpu_s() -> float:
+    t = os.times()
+    return t.user + t.system
+
+
+class CoreGauge:
+    """The threads a cut may use now: the wanted count, less the cores the rest of the machine
+    kept busy since the previous reading (at least one)."""
+
+    def __init__(self, wanted: int, cores: int | None = None) -> None:
+        self.wanted = max(1, int(wanted))
+        self.cores = cores or os.cpu_count() or 1
+        self.threads = self.wanted
+        self.reduced_readings = 0  # readings that gave fewer threads than wanted
+        self._last = self._read()
+
+    @staticmethod
+    def _read() -> tuple[float, float | None, float]:
+        return time.monotonic(), _machine_busy_s(), _own_cpu_s()
+
+    def others_busy_cores(self, now: tuple) -> float | None:
+        """Cores the other processes used on average since the last reading."""
+        wall = now[0] - self._last[0]
+        if now[1] is None or self._last[1] is None or wall <= 0.0:
+            return None
+        others = (now[1] - self._last[1]) - (now[2] - self._last[2])
+        return max(0.0, others / wall)
+
+    def threads_now(self) -> int:
+        """Threads for the next chunk (re-decided at most every MIN_INTERVAL_S)."""
+        if self.wanted == 1:
+            return 1
+        now = self._read()
+        if now[0] - self._last[0] < MIN_INTERVAL_S:
+            return self.threads
+        others = self.others_busy_cores(now)
+        self._last = now
+        if others is None:
+            self.threads = self.wanted
+        else:
+            free = self.cores - int(others + 1.0 - BUSY_CORE_SHARE)  # others ≥ ½ core: taken
+            self.threads = max(1, min(self.wanted, free))
+        if self.threads < self.wanted:
+            self.reduced_readings += 1
+        return self.threads

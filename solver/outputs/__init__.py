@@ -76,6 +76,9 @@ def _health(state: dict, record: dict) -> dict:
         # particle-updates actually computed (frozen particles are skipped, driver.py)
         "pu_per_s": _updates(record, particles, steps) / wall if wall and wall > 0 else None,
         "frozen_pct": _frozen_pct(record, particles, steps),
+        # threads the cut was split over, and how many chunks ran on fewer (machine busy)
+        "threads": int(record.get("threads") or 1),
+        "threads_reduced_readings": int(record.get("threads_reduced_readings") or 0),
         "nan_count": nan_count,
         "max_penetration_um": _num(record.get("max_penetration_m"), 1e6),
         "particles_lost": int(record.get("particles_lost") or 0),
