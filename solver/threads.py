@@ -34,9 +34,12 @@ import time
 # the default (spin, then sleep) is the policy. Kept as a name for the tests and the docs.
 WAIT_POLICY = os.environ.get("OMP_WAIT_POLICY", "libgomp default")
 
-# A second reading closer than this to the last one keeps the last decision: a chunk of a few
-# milliseconds says nothing reliable about the load.
+# A reading closer than this to the last one keeps the last decision: a chunk of a few
+# milliseconds says nothing reliable about the load. The first decision is taken at the first
+# call, over at least FIRST_INTERVAL_S since the gauge was made (it waits out the rest): a cut
+# that starts beside a busy process should not spend its first chunk spinning against it.
 MIN_INTERVAL_S = 0.2
+FIRST_INTERVAL_S = 0.05  # five ticks of /proc/stat per core
 # Another process counts as holding a core from this share of it on.
 BUSY_CORE_SHARE = 0.5
 
@@ -71,6 +74,7 @@ class CoreGauge:
         self.cores = cores or os.cpu_count() or 1
         self.threads = self.wanted
         self.reduced_readings = 0  # readings that gave fewer threads than wanted
+        self._decided = False
         self._last = self._read()
 
     @staticmethod
@@ -90,10 +94,16 @@ class CoreGauge:
         if self.wanted == 1:
             return 1
         now = self._read()
-        if now[0] - self._last[0] < MIN_INTERVAL_S:
+        if not self._decided and now[0] - self._last[0] < FIRST_INTERVAL_S:
+            # the first chunk follows the set-up at once: wait out the first reading (once per
+            # run, ≤ 50 ms, only for a run of ≥ PARALLEL_MIN_PARTICLES on several threads)
+            time.sleep(FIRST_INTERVAL_S - (now[0] - self._last[0]))
+            now = self._read()
+        elif now[0] - self._last[0] < MIN_INTERVAL_S:
             return self.threads
         others = self.others_busy_cores(now)
         self._last = now
+        self._decided = True
         if others is None:
             self.threads = self.wanted
         else:

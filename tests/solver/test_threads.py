@@ -27,11 +27,12 @@ def test_gauge_gives_up_a_thread_to_a_busy_process():
     try:
         time.sleep(0.3)  # started and spinning
         gauge = CoreGauge(2, cores=2)
+        assert gauge.threads_now() == 1  # at once: the first reading waits out its interval
         time.sleep(1.0)  # this process sleeps: whatever the machine did was the others'
         others = gauge.others_busy_cores(gauge._read())
         assert others is not None and others >= threads.BUSY_CORE_SHARE
         assert gauge.threads_now() == 1
-        assert gauge.reduced_readings == 1
+        assert gauge.reduced_readings == 2
     finally:
         hog.kill()
         hog.wait()
