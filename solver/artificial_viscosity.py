@@ -12,8 +12,8 @@ from solver.fastmath import PAIR_FASTMATH
 
 @njit(cache=True, fastmath=PAIR_FASTMATH)
 def monaghan_pi(vdotx, r2, h, c_mean, rho_mean, alpha, beta):
-    """Π_ij (m²/s² per kg/m³ ⇒ units of σ/ρ²) for approaching pairs, 0 for receding ones."""
-    if vdotx >= 0.0:
-        return 0.0
-    mu = h * vdotx / (r2 + 0.01 * h * h)
+    """Π_ij (m²/s² per kg/m³ ⇒ units of σ/ρ²) for approaching pairs, 0 for receding ones
+    (μ_ij = 0 there: min(v_ij·x_ij, 0) instead of a branch, which the chaotic flow of a chip
+    would mispredict pair by pair)."""
+    mu = h * min(vdotx, 0.0) / (r2 + 0.01 * h * h)
     return (-alpha * c_mean * mu + beta * mu * mu) / rho_mean

@@ -30,14 +30,15 @@ def kernel_pair(r, inv_h, sigma):
     ∂W/∂r = σ/h (−3 q + 2.25 q²) for q < 1 (so (1/r)∂W/∂r = σ/h² (−3 + 2.25 q), finite at
     r → 0), σ/h (−0.75 (2 − q)²) for 1 ≤ q < 2."""
     q = r * inv_h
-    if q < 1.0:
-        return sigma * (1.0 - 1.5 * q * q + 0.75 * q * q * q), sigma * inv_h * inv_h * (
-            -3.0 + 2.25 * q
-        )
-    if q < 2.0:
-        t = 2.0 - q
-        return sigma * 0.25 * t * t * t, sigma * inv_h * (-0.75 * t * t) / r
-    return 0.0, 0.0
+    if q >= 2.0:
+        return 0.0, 0.0
+    # Both pieces, then a select: which side of q = 1 a pair falls is random pair by pair, and
+    # a mispredicted branch costs more than the arithmetic of the other piece.
+    t = 2.0 - q
+    inner = q < 1.0
+    w_q = (1.0 - 1.5 * q * q + 0.75 * q * q * q) if inner else 0.25 * t * t * t
+    dw_q = (inv_h * inv_h * (-3.0 + 2.25 * q)) if inner else inv_h * (-0.75 * t * t) / r
+    return sigma * w_q, sigma * dw_q
 
 
 @njit(cache=True, fastmath=False)
