@@ -9,10 +9,7 @@ from __future__ import annotations
 from typing import Any
 
 # first: the kernels below take their cache folder when they are decorated
-from solver import (
-    numba_cache,  # noqa: F401  (isort: keep first)
-    threads,  # noqa: F401  (isort: keep first; before Numba's thread pool starts)
-)
+from solver import numba_cache  # noqa: F401  (isort: keep first)
 from solver.errors import CardError, InstabilityError, SceneError, SolverError
 from solver.materials import get_card, list_cards
 from solver.outputs.result import RunResult

@@ -31,7 +31,7 @@ import os
 import time
 
 # libgomp reads these when Numba loads it (the first parallel call); nothing to set at import,
-# the default (spin, then sleep) is the policy. Kept as a name for the tests and the docs.
+# the default (spin, then sleep) is the policy. The benchmarks record it.
 WAIT_POLICY = os.environ.get("OMP_WAIT_POLICY", "libgomp default")
 
 # A reading closer than this to the last one keeps the last decision: a chunk of a few
