@@ -39,14 +39,17 @@ def test_gauge_gives_up_a_thread_to_a_busy_process():
 
 
 def test_gauge_counts_this_process_as_its_own():
-    """Busy in this process only: its CPU time is not the others' load."""
-    gauge = CoreGauge(2, cores=64)  # so that background noise cannot take the thread away
+    """Busy in this process only (one core for 0.5 s): its CPU time is not the others' load,
+    which would read ≈ 1 core if it were counted."""
+    gauge = CoreGauge(2, cores=2)
     t0 = time.monotonic()
     while time.monotonic() - t0 < 0.5:
         pass
     now = gauge._read()
     own = now[2] - gauge._last[2]
     assert own > 0.3  # the busy loop above, as this process's CPU time
+    others = gauge.others_busy_cores(now)
+    assert others is not None and others < threads.BUSY_CORE_SHARE
     assert gauge.threads_now() == 2
 
 
