@@ -33,7 +33,10 @@ def test_kerf_serve_stopped_and_started_mid_study(tmp_path) -> None:
     second = None
     try:
         wait_healthy(base, first)
-        created = httpx.post(f"{base}/api/v1/studies", json=l4_study(), timeout=60)
+        # 2 mm of cut: runs of seconds, not the 0.1 mm default's ~0.2 s, which the worker's warm
+        # shutdown finished all of (the messages it had already taken) before the stop landed
+        study = l4_study(length_mm=2.0)
+        created = httpx.post(f"{base}/api/v1/studies", json=study, timeout=60)
         assert created.status_code == 201, created.text
         study_id = created.json()["id"]
         assert httpx.post(f"{base}/api/v1/studies/{study_id}/launch", timeout=60).status_code == 202
