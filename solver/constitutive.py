@@ -13,9 +13,9 @@ from solver import step as st
 from solver.artificial_stress import artificial_stress
 from solver.damage import failure_strain
 from solver.eos import pressure
-from solver.flow_stress import flow_stress
+from solver.flow_stress import flow_stress_and_slopes, temperature_factors
 from solver.jaumann import deviatoric_stress_rate
-from solver.plasticity import plastic_increment, von_mises
+from solver.plasticity import return_map, von_mises
 from solver.thermal import THERMAL_CONDUCTION, THERMAL_OFF, plastic_heating_rate
 
 
@@ -60,13 +60,18 @@ def constitutive_pass(state, work, temp, dmg, mat, opts, dt, n_active=-1):
         else:
             sigma_trial = von_mises(sxx, syy, sxy, szz)
             y_static = state[f.Y_STATIC, i]
-            if not (cache_yield and y_static > 0.0):
-                y_static = flow_stress(state[f.EPS_P, i], 0.0, temperature, mat)
-                state[f.Y_STATIC, i] = y_static
-            d_eps = plastic_increment(
-                sigma_trial, state[f.EPS_P, i], temperature, dt, mat, y_static,
-                state[f.EPS_P_RATE, i] * dt,
-            )  # fmt: skip
+            cached = cache_yield and y_static > 0.0
+            if not (cached and sigma_trial <= y_static):  # (else elastic: nothing to compute)
+                thermal_f, d_soft, s_shift = temperature_factors(temperature, mat)
+                if not cached:
+                    y_static = flow_stress_and_slopes(
+                        state[f.EPS_P, i], 0.0, thermal_f, d_soft, s_shift, mat
+                    )[0]
+                    state[f.Y_STATIC, i] = y_static
+                d_eps = return_map(
+                    sigma_trial, state[f.EPS_P, i], dt, mat, thermal_f, d_soft, s_shift,
+                    y_static, state[f.EPS_P_RATE, i] * dt,
+                )  # fmt: skip
             if d_eps > 0.0:
                 state[f.Y_STATIC, i] = 0.0  # ε_p and T change: recompute next step
                 sigma_y = sigma_trial - 3.0 * g_pa * d_eps

@@ -3,7 +3,8 @@
 
 σ_trial = √(3/2 S:S). If σ_trial > σ_y, solve for the plastic increment Δε_p
   f(Δε_p) = σ_trial − 3 G Δε_p − σ_y(ε_p + Δε_p, Δε_p/Δt, T) = 0
-(safeguarded Newton with a bracketing bisection fallback, |f|/σ_trial < 1e-6), then scale S
+(safeguarded Newton on the analytic slope with a bracketing bisection fallback,
+|f|/σ_trial < 1e-6), then scale S
 by (σ_trial − 3GΔε_p)/σ_trial so the stress lands on the yield surface.
 """
 
@@ -12,7 +13,7 @@ import math
 from numba import njit
 
 from solver import material_params as mp
-from solver.flow_stress import flow_stress
+from solver.flow_stress import flow_stress_and_slopes, temperature_factors
 
 TOLERANCE = 1e-6
 MAX_ITERATIONS = 60
@@ -32,10 +33,24 @@ def plastic_increment(
     `sigma_y_static` = σ_y(ε_p, 0, T) when the caller has it (the elastic check), else < 0.
     `d_guess` > 0: the first Newton iterate (the caller passes last step's ε̇_p Δt: a particle
     flowing steadily needs one or two iterations from there instead of ~10 from the
-    perfectly plastic guess); the root and its tolerance are the same either way."""
+    perfectly plastic guess); the root and its tolerance are the same either way.
+    Newton on f with the analytic slope
+      f'(Δε_p) = −3G − ∂σ_y/∂ε_p − (1/Δt) ∂σ_y/∂ε̇_p   (flow_stress.flow_stress_and_slopes),
+    kept inside the bracket [lo, hi] with f(lo) > 0 > f(hi); where f' ≥ 0 (strain softening
+    steeper than 3G) or the step leaves the bracket, bisection."""
+    thermal, d_soft, s_shift = temperature_factors(temperature_k, mat)
+    return return_map(
+        sigma_trial, eps_p, dt, mat, thermal, d_soft, s_shift, sigma_y_static, d_guess
+    )
+
+
+@njit(cache=True, fastmath=False)
+def return_map(sigma_trial, eps_p, dt, mat, thermal, d_soft, s_shift, sigma_y_static, d_guess):
+    """plastic_increment at the temperature factors (1 − T*ᵐ, D, S) of
+    flow_stress.temperature_factors, which the caller computes once per particle."""
     g3 = 3.0 * mat[mp.SHEAR]
     if sigma_y_static < 0.0:
-        sigma_y_static = flow_stress(eps_p, 0.0, temperature_k, mat)
+        sigma_y_static = flow_stress_and_slopes(eps_p, 0.0, thermal, d_soft, s_shift, mat)[0]
     f0 = sigma_trial - sigma_y_static
     if f0 <= 0.0:
         return 0.0
@@ -47,22 +62,19 @@ def plastic_increment(
     if d >= hi:
         d = 0.5 * hi
     scale = sigma_trial
+    inv_dt = 1.0 / dt
     for _ in range(MAX_ITERATIONS):
-        f = sigma_trial - g3 * d - flow_stress(eps_p + d, d / dt, temperature_k, mat)
+        y, dy_deps, dy_drate = flow_stress_and_slopes(
+            eps_p + d, d * inv_dt, thermal, d_soft, s_shift, mat
+        )
+        f = sigma_trial - g3 * d - y
         if abs(f) < TOLERANCE * scale:
             return d
         if f > 0.0:
             lo = d
         else:
             hi = d
-        # slope by a one-sided difference: σ_y has a log-rate term and ε_pⁿ (n < 1) at 0
-        step = 1e-7 * (d + 1e-9)
-        f2 = (
-            sigma_trial
-            - g3 * (d + step)
-            - flow_stress(eps_p + d + step, (d + step) / dt, temperature_k, mat)
-        )
-        slope = (f2 - f) / step
+        slope = -g3 - dy_deps - dy_drate * inv_dt
         if slope < 0.0:
             d_new = d - f / slope
         else:

@@ -22,7 +22,8 @@ old state is forward Euler for the elastic oscillator and grows without bound.)
 Steps 2 and 4 run by default as the half-pair passes (`gradient_pass_half`, `force_pass_half`,
 below): the same equations with each pair evaluated once; the full-list passes serve the MLS
 re-initialisation, which reads the full list.
-Fixed particles (state[FIXED] = 1) keep their prescribed velocity but otherwise take part.
+Fixed particles (state[FIXED] = 1) keep their prescribed velocity but otherwise take part;
+the force passes skip the pairs of two fixed particles moving together (`held_pair`).
 """
 
 import math
@@ -210,6 +211,17 @@ def pair_stress(
     return tx, ty, w, w
 
 
+@njit(cache=True, fastmath=PAIR_FASTMATH)
+def held_pair(state, j, vxi, vyi):
+    """True when j is fixed with the same velocity as the fixed particle i: the pair's terms
+    are then exactly zero for both particles' energy, viscous work and XSPH (every one is a
+    product with v_i − v_j = 0, and Π_ij = 0 at v_ij · x_ij = 0), and its accelerations are
+    discarded (fixed particles keep their velocity), so the force passes skip it. The callers
+    ask only where i is fixed and nothing conducts (conduction needs T_i − T_j, not v_ij).
+    In the cutting scene ~1/7 of the pairs (the clamped rows and end columns, at rest)."""
+    return state[f.FIXED, j] != 0.0 and state[f.VX, j] == vxi and state[f.VY, j] == vyi
+
+
 @njit(cache=True, fastmath=PAIR_FASTMATH, parallel=True)
 def force_pass(state, work, temp, nbr, nnb, nb_dwr, nb_w, mat, opts, n_active=-1):
     """Accelerations, de/dt (and its viscous part), XSPH correction and conduction dT/dt of
@@ -253,6 +265,7 @@ def force_pass(state, work, temp, nbr, nnb, nb_dwr, nb_w, mat, opts, n_active=-1
         lxy_i = work[f.LXY, i]
         lyy_i = work[f.LYY, i]
         ti = temp[i] if conduct else 0.0
+        skip_held = state[f.FIXED, i] != 0.0 and not conduct
         ax = 0.0
         ay = 0.0
         de = 0.0
@@ -262,6 +275,8 @@ def force_pass(state, work, temp, nbr, nnb, nb_dwr, nb_w, mat, opts, n_active=-1
         heat = 0.0
         for k in range(nnb[i]):
             j = nbr[i, k]
+            if skip_held and held_pair(state, j, vxi, vyi):
+                continue
             dx = xi - state[f.X, j]
             dy = yi - state[f.Y, j]
             r2 = dx * dx + dy * dy
@@ -474,6 +489,7 @@ def force_half_block(state, work, side_b, temp, nbr, nnb, nb_dwr, nb_w, mat, opt
         lxy_i = work[f.LXY, i]
         lyy_i = work[f.LYY, i]
         ti = temp[i] if conduct else 0.0
+        skip_held = state[f.FIXED, i] != 0.0 and not conduct
         ax = work[f.AX, i]  # what the pairs j < i of this block have already added
         ay = work[f.AY, i]
         de = work[f.DE, i]
@@ -483,6 +499,8 @@ def force_half_block(state, work, side_b, temp, nbr, nnb, nb_dwr, nb_w, mat, opt
         heat = work[f.DT_COND, i]
         for k in range(nnb[i]):
             j = nbr[i, k]
+            if skip_held and held_pair(state, j, vxi, vyi):
+                continue
             dx = xi - state[f.X, j]
             dy = yi - state[f.Y, j]
             r2 = dx * dx + dy * dy

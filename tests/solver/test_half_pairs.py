@@ -100,3 +100,50 @@ def test_half_verlet_list_is_the_upper_half_with_the_full_count():
         full = set(vl_full[i, : vnn_full[i]].tolist())
         assert set(vl_half[i, : vnn_half[i]].tolist()) == {j for j in full if j > i}
     assert 2 * vnn_half.sum() == vnn_full.sum()
+
+
+@pytest.mark.parametrize("blocks", [0, 1, 2])
+def test_pairs_of_fixed_particles_moving_together_are_skipped_exactly(blocks):
+    """The force passes skip the pairs of two fixed particles with the same velocity
+    (step.held_pair): every derived field but the fixed particles' own (discarded)
+    accelerations is bit for bit what the passes give with the particles not marked fixed.
+    Fixed here: the bottom rows at rest, a column moving together at 2 m/s (skipped too) and
+    two particles moving apart from their fixed neighbours (not skipped: their pairs' work,
+    viscous work and XSPH are not zero, so a skip would show in DE)."""
+    mat, state, rng = jittered_lattice(16, 11, 5, 5.0)
+    n = state.shape[1]
+    row, col = np.divmod(np.arange(n), 16)
+    bottom = row < 3
+    column = (col < 3) & ~bottom
+    state[f.VX, bottom] = 0.0
+    state[f.VY, bottom] = 0.0
+    state[f.VX, column] = 2.0
+    state[f.VY, column] = 0.0
+    apart = np.flatnonzero(bottom & (col == 8))[:2]
+    state[f.VX, apart] = [1.0, -1.5]
+    held = bottom | column
+    b = random_block_from(mat, state, rng)
+    marked = b.state.copy()
+    marked[f.FIXED] = held.astype(np.float64)
+    work_plain, _, _ = passes(b, blocks, -1)
+    b.state[:] = marked
+    work_fixed, _, _ = passes(b, blocks, -1)
+    moving = ~held
+    for r in FORCE_ROWS + GRADIENT_ROWS:
+        cols = moving if r in (f.AX, f.AY) else slice(None)
+        np.testing.assert_array_equal(work_fixed[r, cols], work_plain[r, cols], err_msg=str(r))
+    # the skip did happen (the fixed particles' own accelerations lost their held pairs)
+    assert not np.array_equal(work_fixed[f.AX, held], work_plain[f.AX, held])
+    assert np.abs(work_plain[f.DE, apart]).min() > 0.0
+
+
+def random_block_from(mat, state, rng):
+    """random_block's fields on a given lattice, adiabatic (the skip is off when conducting)."""
+    n = state.shape[1]
+    b = Block(state, mat, DX, artificial_stress=True, xsph=True, momentum_correction=True)
+    b.ns.bin(b.state)
+    for row in (f.SIG_XX, f.SIG_YY, f.SIG_XY):
+        b.work[row] = rng.normal(0.0, 1e9, n) / state[f.RHO] ** 2
+    for row in (f.RXX, f.RYY, f.RXY):
+        b.work[row] = rng.normal(0.0, 1e8, n) / state[f.RHO] ** 2
+    return b

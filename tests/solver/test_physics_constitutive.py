@@ -8,7 +8,7 @@ import pytest
 from solver import material_params as mp
 from solver.damage import failure_strain
 from solver.eos import pressure
-from solver.flow_stress import flow_stress
+from solver.flow_stress import flow_stress, flow_stress_and_slopes, temperature_factors
 from solver.jaumann import deviatoric_stress_rate
 from solver.materials import card_to_params, get_card
 from solver.plasticity import plastic_increment, von_mises
@@ -59,6 +59,36 @@ def test_tanh_by_hand():
     )
     assert flow_stress(eps, rate, t, mat) == pytest.approx(hand, rel=1e-12)
     assert hand == pytest.approx(479.4e6, rel=1e-3)  # 1065 MPa × 1.184 × 0.438 × 0.868
+
+
+@pytest.mark.parametrize(
+    "card", ["Ti6Al4V-JC-Johnson", "Ti6Al4V-TANH-Niu2019", "A2024T351-JC", "OFHC-Cu-JC"]
+)
+@pytest.mark.parametrize("t", [298.0, 900.0, 1500.0])
+def test_flow_stress_slopes_match_central_differences(card, t):
+    """The radial return's Newton slope: ∂σ_y/∂ε_p and ∂σ_y/∂ε̇_p of flow_stress_and_slopes
+    against central differences of flow_stress, on both rate branches (ε̇* < 1 and ≥ 1) and
+    through TANH's softening range (ε_p ≈ 0.3–3, where ∂σ_y/∂ε_p turns negative)."""
+    mat = params(card)
+    factors = temperature_factors(t, mat)
+    signs = set()
+    for eps in (1e-3, 0.05, 0.3, 1.0, 3.0):
+        for rate in (0.2, 0.7, 30.0, 1e5):
+            y, d_eps, d_rate = flow_stress_and_slopes(eps, rate, *factors, mat)
+            assert y == pytest.approx(flow_stress(eps, rate, t, mat), rel=1e-13)
+            he, hr = 1e-6 * eps, 1e-6 * rate
+            fd_eps = (flow_stress(eps + he, rate, t, mat) - flow_stress(eps - he, rate, t, mat)) / (
+                2 * he
+            )
+            fd_rate = (
+                flow_stress(eps, rate + hr, t, mat) - flow_stress(eps, rate - hr, t, mat)
+            ) / (2 * hr)
+            assert d_eps == pytest.approx(fd_eps, rel=1e-5, abs=1e-9 * y / eps)
+            assert d_rate == pytest.approx(fd_rate, rel=1e-5, abs=1e-9 * y / rate)
+            assert d_rate > 0.0
+            signs.add(d_eps > 0.0)
+    if card.startswith("Ti6Al4V-TANH"):
+        assert signs == {True, False}  # hardening at small strain, softening beyond
 
 
 @pytest.mark.parametrize("card", ["Ti6Al4V-JC-Johnson", "Ti6Al4V-TANH-Niu2019", "A2024T351-JC"])
