@@ -131,7 +131,8 @@ class CuttingRun:
             length,
             si["cutting_speed_m_s"],
         )
-        tl.place_clear_of(self.tool, self.state[f.X], self.state[f.Y], self.d0 + 0.25 * dx)
+        clearance = self.d0 + tl.START_CLEARANCE_DX * dx
+        tl.place_clear_of(self.tool, self.state[f.X], self.state[f.Y], clearance)
         self.tool_start_x = tl.edge_x(self.tool)
         travel = self.tool_start_x - (length - si["cut_length_m"])
         self.t_end = travel / si["cutting_speed_m_s"]

@@ -94,6 +94,26 @@ class Scene:
         length, height, dx = workpiece_extent(self)
         return round(length / dx) * round(height / dx)
 
+    def estimate_particle_updates(self) -> float:
+        """particles × steps of the whole cut, before anything is allocated: the steps at the
+        initial Δt (timestep.stable_dt at |v| = v_c, physics.md §7) over the tool's travel —
+        the cut length, plus the edge radius and START_CLEARANCE_DX · dx by which the tool
+        starts clear of the workpiece (the contact threshold d0 = dx/2 and the last
+        particle's half spacing cancel). A cost to order work by (the service queues a
+        study's longest runs first), not a promise: Δt shrinks when the chip speeds up."""
+        from solver.timestep import heat_dt_limit, stable_dt, wave_speed_m_s
+        from solver.tool import START_CLEARANCE_DX
+
+        d = self.data
+        dx = workpiece_extent(self)[2]
+        h = d["resolution"]["smoothing_ratio"] * dx
+        speed = self.si["cutting_speed_m_s"]
+        conducting = d["physics"]["thermal"] == "conduction"
+        heat_dt = heat_dt_limit(dx, self.material_params) if conducting else math.inf
+        dt = stable_dt(d["physics"]["cfl"], h, wave_speed_m_s(self.material_params), speed, heat_dt)
+        travel = self.si["cut_length_m"] + self.si["edge_radius_m"] + START_CLEARANCE_DX * dx
+        return self.estimate_particles() * travel / speed / dt
+
     def __repr__(self) -> str:
         return f"Scene(tier={self.tier!r}, material={self.card['name']!r}, particles≈{self.estimate_particles()})"
 

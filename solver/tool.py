@@ -19,6 +19,9 @@ import numpy as np
 from numba import njit
 
 # tool = float64 array
+# the tool starts this many dx beyond the contact threshold d0 from the nearest particle
+START_CLEARANCE_DX = 0.25
+
 T_CX = 0  # fillet centre, m
 T_CY = 1
 T_R = 2  # edge radius, m

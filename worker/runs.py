@@ -331,7 +331,8 @@ def _lost_to(session: Session, run_id: int, replicate: int) -> str:
     return "cancelled" if status == "cancelled" else "abandoned"
 
 
-def _scene_for(study: Study, run: Run) -> dict[str, Any]:
+def scene_for(study: Study, run: Run) -> dict[str, Any]:
+    """The scene of one run: the study's base scene with the run's factor levels applied."""
     import solver
 
     overrides = {
@@ -340,6 +341,18 @@ def _scene_for(study: Study, run: Run) -> dict[str, Any]:
         if f.parameter and f.name in run.levels
     }
     return solver.apply_parameters(study.base_scene or {}, overrides)
+
+
+def expected_particle_updates(study: Study, run: Run) -> float:
+    """The run's cost estimate (solver Scene.estimate_particle_updates at the study's tier);
+    0 for a scene the solver refuses (that run fails at once)."""
+    import solver
+
+    try:
+        scene = solver.load_scene(scene_for(study, run), tier=study.tier)
+    except (solver.SceneError, solver.CardError):
+        return 0.0
+    return scene.estimate_particle_updates()
 
 
 def execute_replicate(
@@ -370,7 +383,7 @@ def execute_replicate(
     with maker() as session:
         run = session.get(Run, run_id)
         response_output, tier = run.study.response_output, run.study.tier
-        scene_dict = _scene_for(run.study, run)
+        scene_dict = scene_for(run.study, run)
 
     diagnosis: dict[str, Any]
     with Heartbeat(engine, run_id, replicate, worker_id, settings) as heartbeat:

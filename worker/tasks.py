@@ -23,7 +23,7 @@ from db.session import get_sessionmaker
 from db.settings import get_settings
 from worker.app import celery_app
 from worker.replicates import queue_replicates
-from worker.runs import execute_replicate, is_infrastructure_error
+from worker.runs import execute_replicate, expected_particle_updates, is_infrastructure_error
 
 log = logging.getLogger(__name__)
 
@@ -73,6 +73,22 @@ def enqueue_run(run_id: int) -> int:
     return len(pairs)
 
 
+def longest_first(
+    session: Session, study: Study, pairs: list[tuple[int, int]]
+) -> list[tuple[int, int]]:
+    """The (run, replicate) pairs in the order to send them: the runs expected to take longest
+    first (worker.runs.expected_particle_updates), ties in run order. Workers take messages in
+    the order sent, one at a time, so this is the longest-processing-time-first rule: the
+    short runs fill in at the end instead of one long run finishing alone (the default L9's
+    60 m/min, 0.07 mm row is ~30 % of its particle-updates)."""
+    ids = sorted({run_id for run_id, _ in pairs})
+    if len(ids) < 2:
+        return pairs
+    runs = session.scalars(select(Run).where(Run.id.in_(ids)))
+    cost = {run.id: expected_particle_updates(study, run) for run in runs}
+    return sorted(pairs, key=lambda pair: -cost[pair[0]])
+
+
 def queue_study_runs(session: Session, study: Study) -> list[int]:
     """In the caller's transaction: queue the replicates of the study's pending runs and send
     their tasks; the runs' ids.
@@ -89,7 +105,7 @@ def queue_study_runs(session: Session, study: Study) -> list[int]:
             .order_by(Run.number)
         )
     )
-    pairs = queue_replicates(session, run_ids)
+    pairs = longest_first(session, study, queue_replicates(session, run_ids))
     now = utcnow()
     if pairs and study.status in ("draft", "done", "failed", "cancelled"):
         study.status = "queued"

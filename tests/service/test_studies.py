@@ -158,3 +158,39 @@ def test_confirmation_runs_and_cancel(db_url: str) -> None:
         statuses = set(s.scalars(select(Run.status)))
         assert statuses == {"cancelled"}
         assert s.scalars(select(Study.status)).one() == "cancelled"
+
+
+def test_a_study_is_queued_longest_run_first(db_url: str) -> None:
+    """worker.tasks.longest_first: the L9's runs in descending order of expected
+    particle-updates (particles × steps of the scene at the study's tier), so the short runs
+    fill in at the end; the estimate follows the scene (slow speed and thin chip cost most)."""
+    from worker.runs import expected_particle_updates
+    from worker.tasks import longest_first
+
+    request = {
+        "name": "L9 speed/feed",
+        "array": "L9",
+        "mode": "simulated",
+        "tier": "draft",
+        "factors": [
+            {"name": "rake", "parameter": "tool.rake_deg", "levels": [0.0, 3.0, 7.0]},
+            {"name": "speed", "parameter": "cut.speed_m_min", "levels": [60.0, 120.0, 240.0]},
+            {
+                "name": "feed",
+                "parameter": "cut.uncut_chip_thickness_mm",
+                "levels": [0.07, 0.10, 0.13],
+            },
+        ],
+        "response": {"output": "surface.ra_um", "characteristic": "smaller_is_better"},
+    }
+    with session_scope(db_url) as s:
+        study = create_study(s, request)
+        runs = {r.id: r for r in study.runs}
+        pairs = [(r.id, 1) for r in study.runs]
+        ordered = longest_first(s, study, pairs)
+        cost = [expected_particle_updates(study, runs[run_id]) for run_id, _ in ordered]
+        assert sorted(ordered) == sorted(pairs)
+        assert cost == sorted(cost, reverse=True) and cost[0] > 5 * cost[-1]
+        first, last = runs[ordered[0][0]].levels, runs[ordered[-1][0]].levels
+        assert (first["speed"], first["feed"]) == (60.0, 0.07)
+        assert (last["speed"], last["feed"]) == (240.0, 0.13)

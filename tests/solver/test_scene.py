@@ -152,6 +152,31 @@ def test_workpiece_extent_and_particle_estimate():
     assert fine.estimate_particles() == 187 * 60  # (0.5 + 0.4 + 0.02 + 3·0.005) mm / 5 µm
 
 
+def test_particle_update_estimate_by_hand_and_against_a_run():
+    """Scene.estimate_particle_updates (the service's queue order): particles × travel / v_c /
+    Δt0, travel = cut + edge radius + dx/4, Δt0 = CFL h/(c + v_c); and within 25 % of what a
+    real (small) cut takes — the steps grow as the chip speeds up and Δt shrinks. (The default
+    scene at the standard tier: 2 850 × 366 648 estimated, 2 850 × 366 860 run,
+    docs/accuracy.md.)"""
+    scene = solver.load_scene({})
+    mat = scene.material_params
+    from solver import material_params as mp
+
+    c = math.sqrt((mat[mp.BULK] + 4 * mat[mp.SHEAR] / 3) / mat[mp.RHO0])
+    dt = 0.3 * 1.5 * 10e-6 / (c + 2.0)
+    travel = 0.5e-3 + 20e-6 + 0.25 * 10e-6
+    assert scene.estimate_particle_updates() == pytest.approx(2850 * travel / 2.0 / dt, rel=1e-12)
+    small = solver.load_scene(
+        {
+            "resolution": {"particles_per_chip": 4},
+            "cut": {"length_mm": 0.05, "uncut_chip_thickness_mm": 0.2},
+        }
+    )
+    health = solver.simulate(small).to_dict()["health"]
+    done = health["particles"] * health["steps"]
+    assert 0.8 < done / small.estimate_particle_updates() < 1.25
+
+
 def test_max_particles_refused_with_estimate():
     with pytest.raises(solver.SceneError) as err:
         solver.load_scene({}, tier="fine", max_particles=1000)
