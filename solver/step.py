@@ -44,7 +44,7 @@ from solver.thermal import (
     brookshaw_pair,
 )
 from solver.tool import T_VX, T_VY
-from solver.xsph import xsph_pair
+from solver.xsph import xsph_pair, xsph_weight
 
 # opts = float64 array of the run's numerical options
 O_H = 0  # smoothing length, m
@@ -197,8 +197,8 @@ def pair_stress(
         sig_j_y = sxy_j * ljx + syy_j * ljy
         bx = bxx * gx + bxy * gy
         by = bxy * gx + byy * gy
-        tx = sig_i_x + sxx_j * ljx + sxy_j * ljy + bx  # (the summation order force_pass
-        ty = sig_i_y + sxy_j * ljx + syy_j * ljy + by  # always had)
+        tx = sig_i_x + sig_j_x + bx
+        ty = sig_i_y + sig_j_y + by
         w_b = 0.5 * (vdx * bx + vdy * by)
         return tx, ty, vdx * sig_i_x + vdy * sig_i_y + w_b, vdx * sig_j_x + vdy * sig_j_y + w_b
     # σ_i/ρ_i² + σ_j/ρ_j² + f_ijⁿ (R_i + R_j) − Π_ij I on the plain ∇_i W_ij
@@ -537,10 +537,11 @@ def force_half_block(state, work, side_b, temp, nbr, nnb, nb_dwr, nb_w, mat, opt
             xs_jx = 0.0
             xs_jy = 0.0
             if eps_xsph > 0.0:
-                xs_x -= xsph_pair(eps_xsph, mj, rho_mean, vdx, wij)
-                xs_y -= xsph_pair(eps_xsph, mj, rho_mean, vdy, wij)
-                xs_jx = xsph_pair(eps_xsph, mi, rho_mean, vdx, wij)
-                xs_jy = xsph_pair(eps_xsph, mi, rho_mean, vdy, wij)
+                q = xsph_weight(eps_xsph, rho_mean, wij)
+                xs_x -= mj * q * vdx
+                xs_y -= mj * q * vdy
+                xs_jx = mi * q * vdx
+                xs_jy = mi * q * vdy
             heat_j = 0.0
             if conduct:
                 heat += brookshaw_pair(ti, temp[j], mj / rhoj, r2 * dwr, r2, h, k_th)

@@ -15,3 +15,10 @@ EPSILON = 0.5
 def xsph_pair(eps, m_j, rho_mean, dv, w_ij):
     """One neighbour's contribution to the XSPH velocity correction (one component)."""
     return eps * m_j / rho_mean * dv * w_ij
+
+
+@njit(cache=True, fastmath=PAIR_FASTMATH)
+def xsph_weight(eps, rho_mean, w_ij):
+    """ε W_ij / ρ̄_ij: the pair's factor, so that i's term is m_j (this) (v_j − v_i) and j's
+    m_i (this) (v_i − v_j) — the half-pair pass evaluates it once for both particles."""
+    return eps * w_ij / rho_mean
