@@ -26,11 +26,18 @@ def random_block(momentum_correction):
     temp = 300.0 + rng.uniform(0.0, 200.0, n)
     b = Block(state, mat, DX, thermal=THERMAL_CONDUCTION, temperature_k=temp,
               artificial_stress=True, xsph=True, momentum_correction=momentum_correction)  # fmt: skip
+    return binned_with_random_stress(b, rng)
+
+
+def binned_with_random_stress(b, rng):
+    """Bin the block and give it random σ/ρ² and artificial stress R (the pair passes' inputs
+    from the constitutive pass)."""
+    n = b.state.shape[1]
     b.ns.bin(b.state)
     for row in (f.SIG_XX, f.SIG_YY, f.SIG_XY):
-        b.work[row] = rng.normal(0.0, 1e9, n) / state[f.RHO] ** 2
+        b.work[row] = rng.normal(0.0, 1e9, n) / b.state[f.RHO] ** 2
     for row in (f.RXX, f.RYY, f.RXY):
-        b.work[row] = rng.normal(0.0, 1e8, n) / state[f.RHO] ** 2
+        b.work[row] = rng.normal(0.0, 1e8, n) / b.state[f.RHO] ** 2
     return b
 
 
@@ -139,11 +146,5 @@ def test_pairs_of_fixed_particles_moving_together_are_skipped_exactly(blocks):
 
 def random_block_from(mat, state, rng):
     """random_block's fields on a given lattice, adiabatic (the skip is off when conducting)."""
-    n = state.shape[1]
     b = Block(state, mat, DX, artificial_stress=True, xsph=True, momentum_correction=True)
-    b.ns.bin(b.state)
-    for row in (f.SIG_XX, f.SIG_YY, f.SIG_XY):
-        b.work[row] = rng.normal(0.0, 1e9, n) / state[f.RHO] ** 2
-    for row in (f.RXX, f.RYY, f.RXY):
-        b.work[row] = rng.normal(0.0, 1e8, n) / state[f.RHO] ** 2
-    return b
+    return binned_with_random_stress(b, rng)
