@@ -28,15 +28,9 @@ SMALL_INTEGER_POWER = 8  # xʳ by repeated products for integer r up to this (TA
 
 
 @njit(cache=True, fastmath=False)
-def rate_factor(eps_p_rate, mat):
-    """1 + C ln ε̇* for ε̇* ≥ 1, (1 + ε̇*)^C below (low-rate guard)."""
-    return rate_factor_and_slope(eps_p_rate, mat)[0]
-
-
-@njit(cache=True, fastmath=False)
 def rate_factor_and_slope(eps_p_rate, mat):
-    """(the rate factor, its derivative in ε̇_p in s): C/ε̇_p on the log branch,
-    C (1 + ε̇*)^(C−1)/ε̇0 below ε̇* = 1."""
+    """The rate factor 1 + C ln ε̇* for ε̇* ≥ 1, (1 + ε̇*)^C below (low-rate guard), and its
+    derivative in ε̇_p (s): C/ε̇_p on the log branch, C (1 + ε̇*)^(C−1)/ε̇0 below."""
     c = mat[mp.C]
     rate_star = eps_p_rate / mat[mp.EPS_DOT_0]
     if rate_star >= 1.0:

@@ -4,7 +4,7 @@ The figures are measured, not assumed: each is the |F_c| difference of that tier
 particles-per-chip against the finest run of the convergence benchmark named in `basis`
 (bench/convergence.py; the tables are in docs/accuracy.md). Where no run of the tier was made
 or no finer run exists to compare it with, the figure is None and `basis` says so. Measured
-on whole cuts (the A2024 case of physics.md §8 at 800 m/min, ppc 4–14; the default Ti6Al4V
+on whole cuts (the A2024 case of physics.md §8 at 800 m/min, ppc 4–28; the default Ti6Al4V
 scene, ppc 4–10) with the default physics since 4647cf6: the differences oscillate (no Richardson
 extrapolate), so the figure is the observed difference against the finest run, not a bound. A single
 run also scatters by a few per cent (a cut is weakly chaotic; docs/accuracy.md).
@@ -17,16 +17,21 @@ TIER_EXPECTED_ERROR: dict[str, tuple[float | None, str]] = {
     "draft": (
         7.0,
         "docs/accuracy.md, whole cuts: the default Ti6Al4V scene ppc 6 vs ppc 10: −7.0 %; "
-        "A2024-T351 (physics.md §8, 800 m/min) ppc 6 vs ppc 14: +5.2 %; oscillatory, no "
+        "A2024-T351 (physics.md §8, 800 m/min) ppc 6 vs ppc 28: +6.7 %; oscillatory, no "
         "Richardson extrapolate; the larger kept; one run also scatters by a few per cent",
     ),
     "standard": (
-        3.8,
+        5.3,
         "docs/accuracy.md: A2024-T351 (physics.md §8 case, 800 m/min, whole 1.6 mm cut), ppc "
-        "10 vs ppc 14: +3.8 % (oscillatory, no Richardson extrapolate); one run also scatters "
+        "10 vs ppc 28: +5.3 % (oscillatory, no Richardson extrapolate); one run also scatters "
         "by a few per cent",
     ),
-    "fine": (None, "not measured: no ppc 20 run of a whole cut was made (docs/accuracy.md)"),
+    "fine": (
+        2.7,
+        "docs/accuracy.md: A2024-T351 (physics.md §8 case, 800 m/min, whole 1.6 mm cut), ppc "
+        "20 vs ppc 28: +2.7 % (oscillatory: ppc 14 lies at +1.4 %, so a difference against "
+        "one finer run, not a bound); one run also scatters by a few per cent",
+    ),
 }
 
 
