@@ -218,7 +218,8 @@ def held_pair(state, j, vxi, vyi):
     product with v_i − v_j = 0, and Π_ij = 0 at v_ij · x_ij = 0), and its accelerations are
     discarded (fixed particles keep their velocity), so the force passes skip it. The callers
     ask only where i is fixed and nothing conducts (conduction needs T_i − T_j, not v_ij).
-    In the cutting scene ~1/7 of the pairs (the clamped rows and end columns, at rest)."""
+    In the default cut, mid-way, 13 % of the pairs at the draft tier and 8 % at standard (the
+    clamped rows and end columns, at rest)."""
     return state[f.FIXED, j] != 0.0 and state[f.VX, j] == vxi and state[f.VY, j] == vyi
 
 

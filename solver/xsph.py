@@ -14,7 +14,7 @@ EPSILON = 0.5
 @njit(cache=True, fastmath=PAIR_FASTMATH)
 def xsph_pair(eps, m_j, rho_mean, dv, w_ij):
     """One neighbour's contribution to the XSPH velocity correction (one component)."""
-    return eps * m_j / rho_mean * dv * w_ij
+    return m_j * xsph_weight(eps, rho_mean, w_ij) * dv
 
 
 @njit(cache=True, fastmath=PAIR_FASTMATH)
