@@ -6,7 +6,8 @@ physics switch per step.
 
 Freezing: the scene (`default`: the default Ti6Al4V scene; `a2024`: the physics.md §8 A2024
 case at 800 m/min) at `--tier`, run whole with freezing on and off, each `--seeds` times: seed
-0 is the lattice as built, seed k > 0 the lattice jittered by 1e-3 dx (seeded with k). The
+0 is the lattice as built, seed k > 0 the scene's `resolution.lattice_seed` k (the lattice
+jittered by ≤ 1e-3 dx, solver/workpiece.py). The
 jitter, far below the resolution, gives the run-to-run scatter of F_c, F_t and Ra (a chip can
 be a chaotic flow: the segmented Ti6Al4V chip is), against which the freezing difference is
 judged: the difference of the means, with the scatter (sample std) of each ensemble. Printed:
@@ -32,15 +33,11 @@ from pathlib import Path
 import numpy as np
 
 import solver
-from solver import fields as f
 from solver.driver import CuttingRun
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from cutting import advance_to_contact, timed_steps  # noqa: E402
 
-# 1e-6 dx barely moved an A2024 draft cut (F_c 0.02 %); 1e-4…1e-2 dx moved it −0.8…+6.7 %
-# (2026-12-13): 1e-3 dx, far below the resolution, shows the scatter a cut really has.
-JITTER_DX = 1e-3
 SWITCHES = {
     "default": {},
     "thermal off": {"physics.thermal": "off"},
@@ -61,14 +58,11 @@ def base_scene(name: str) -> dict:
 
 
 def whole_run(tier: str, freeze: bool, seed: int, scene_name: str = "default") -> dict:
-    scene = solver.apply_parameters(base_scene(scene_name), {"physics.freeze": freeze})
+    scene = solver.apply_parameters(
+        base_scene(scene_name), {"physics.freeze": freeze, "resolution.lattice_seed": seed}
+    )
     scene = solver.load_scene(scene, tier=tier)
     run = CuttingRun(scene)
-    if seed:
-        rng = np.random.default_rng(seed)
-        moving = run.state[f.FIXED] == 0.0
-        for row in (f.X, f.Y):
-            run.state[row, moving] += JITTER_DX * run.dx * rng.uniform(-1, 1, moving.sum())
     from solver.errors import InstabilityError
     from solver.outputs import build_result
 

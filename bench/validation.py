@@ -1,6 +1,6 @@
 """Validation against published cutting data (physics.md §8; docs/validation.md).
 
-    python bench/validation.py run [CASE ...] [--tier draft|standard|fine] [--jobs N]
+    python bench/validation.py run [CASE ...] [--tier draft|standard|fine] [--jobs N] [--seeds N]
     python bench/validation.py table [--markdown docs/validation.md]
     python bench/validation.py list
 
@@ -8,9 +8,14 @@
 process, ``nice -n 19 kerf simulate SCENE --tier TIER --json --out <out>/<case>-<tier>/``
 (stdout → `stdout.json`, progress → `stderr.log`), `--jobs` at a time. Cases are given by
 name or by group (`a2024`, `a2024-noreinit`, `ti-feed`, `ti-rake`, `all`); with no case, `a2024-800`.
+`--seeds N` runs each case N times, seed k with `resolution.lattice_seed` k (the lattice
+jittered by ≤ 1e-3 dx, solver/workpiece.py; seed 0 is the lattice as built) into
+`<case>-<tier>-seed<k>/` (seed 0: `<case>-<tier>/`): a cut is weakly chaotic and one run is
+one sample of its scatter.
 `table` reads every finished run under `<out>` and prints the table: F_c (N, N/mm) against
 the measurement, F_t, chip thickness and compression ratio, Ra, wall time, whether the force
-window is settled; and the Ti6Al4V trends (least-squares F_c = a + b·h_uc with R², and Ra
+window is settled; for a case run with several seeds, the mean, standard deviation and range of
+F_c and the mean's error against the measurement; and the Ti6Al4V trends (least-squares F_c = a + b·h_uc with R², and Ra
 against rake). With `--markdown FILE` the tables replace the text between the
 ``<!-- validation:begin -->`` / ``<!-- validation:end -->`` markers in FILE.
 
@@ -129,7 +134,18 @@ def expand(names: list[str]) -> list[str]:
     return out
 
 
-def command(case: str, tier: str, out: Path) -> list[str]:
+def run_name(case: str, tier: str, seed: int = 0) -> str:
+    return f"{case}-{tier}" if seed == 0 else f"{case}-{tier}-seed{seed}"
+
+
+def case_scene(case: str, seed: int = 0) -> dict:
+    scene = json.loads(json.dumps(CASES[case]["scene"]))
+    if seed:
+        scene.setdefault("resolution", {})["lattice_seed"] = seed
+    return scene
+
+
+def command(name: str, tier: str, out: Path) -> list[str]:
     def rel(path: Path) -> str:
         path = path.resolve()
         return str(path.relative_to(ROOT)) if path.is_relative_to(ROOT) else str(path)
@@ -140,31 +156,33 @@ def command(case: str, tier: str, out: Path) -> list[str]:
         "19",
         rel(KERF),
         "simulate",
-        rel(out / f"{case}-{tier}.scene.json"),
+        rel(out / f"{name}.scene.json"),
         "--tier",
         tier,
         "--json",
         "--out",
-        rel(out / f"{case}-{tier}"),
+        rel(out / name),
     ]
 
 
-def run(cases: list[str], tier: str, out: Path, jobs: int) -> None:
+def run(cases: list[str], tier: str, out: Path, jobs: int, seeds: int = 1) -> None:
     out.mkdir(parents=True, exist_ok=True)
-    pending = list(cases)
+    pending = [(case, seed) for seed in range(seeds) for case in cases]
     active: list[tuple[str, subprocess.Popen, float]] = []
     while pending or active:
         while pending and len(active) < jobs:
-            case = pending.pop(0)
-            run_dir = out / f"{case}-{tier}"
+            case, seed = pending.pop(0)
+            name = run_name(case, tier, seed)
+            run_dir = out / name
             run_dir.mkdir(parents=True, exist_ok=True)
-            (out / f"{case}-{tier}.scene.json").write_text(
-                json.dumps(CASES[case]["scene"], indent=1) + "\n"
+            (out / f"{name}.scene.json").write_text(
+                json.dumps(case_scene(case, seed), indent=1) + "\n"
             )
-            argv = command(case, tier, out)
+            argv = command(name, tier, out)
             meta = {
                 "case": case,
                 "tier": tier,
+                "seed": seed,
                 "command": " ".join(argv),
                 "machine": machine(),
                 "started_utc": dt.datetime.now(dt.UTC).isoformat(timespec="seconds"),
@@ -172,8 +190,8 @@ def run(cases: list[str], tier: str, out: Path, jobs: int) -> None:
             (run_dir / "meta.json").write_text(json.dumps(meta, indent=1) + "\n")
             with open(run_dir / "stdout.json", "w") as so, open(run_dir / "stderr.log", "w") as se:
                 proc = subprocess.Popen(argv, stdout=so, stderr=se, cwd=ROOT)
-            print(f"started {case} ({tier}): {meta['command']}", flush=True)
-            active.append((case, proc, time.perf_counter()))
+            print(f"started {name} ({tier}): {meta['command']}", flush=True)
+            active.append((name, proc, time.perf_counter()))
         time.sleep(2.0)
         for item in list(active):
             case, proc, t0 = item
@@ -188,7 +206,11 @@ def load_runs(out: Path) -> list[dict]:
     for run_dir in sorted(p for p in out.iterdir() if p.is_dir()):
         meta_path = run_dir / "meta.json"
         meta = json.loads(meta_path.read_text()) if meta_path.exists() else {}
-        case, _, tier = run_dir.name.rpartition("-")
+        stem, seed = run_dir.name, 0
+        head, _, tail = stem.rpartition("-seed")
+        if head and tail.isdigit():
+            stem, seed = head, int(tail)
+        case, _, tier = stem.rpartition("-")
         case = case.replace("a2024-v", "a2024-")  # the first A2024 runs, started by hand
         if case not in CASES:
             continue
@@ -208,6 +230,7 @@ def load_runs(out: Path) -> list[dict]:
             {
                 "case": case,
                 "tier": tier,
+                "seed": seed,
                 "meta": meta,
                 "result": result,
                 "progress": progress,
@@ -217,9 +240,11 @@ def load_runs(out: Path) -> list[dict]:
     seen = {r["case"] for r in runs}
     for case in CASES:
         if case not in seen:
-            runs.append({"case": case, "tier": "—", "meta": {}, "result": None, "progress": ""})
+            runs.append(
+                {"case": case, "tier": "—", "seed": 0, "meta": {}, "result": None, "progress": ""}
+            )
     order = list(CASES)
-    return sorted(runs, key=lambda r: (order.index(r["case"]), r["tier"]))
+    return sorted(runs, key=lambda r: (order.index(r["case"]), r["tier"], r["seed"]))
 
 
 def window_drift_pct(run_dir: Path, window: list) -> float | None:
@@ -276,7 +301,7 @@ def table_rows(runs: list[dict]) -> list[list[str]]:
         spec, res = CASES[r["case"]], r["result"]
         cut = spec["scene"]["cut"]
         label = [
-            r["case"],
+            r["case"] + (f" (seed {r['seed']})" if r["seed"] else ""),
             r["tier"],
             f"{cut['speed_m_min']}",
             f"{cut['uncut_chip_thickness_mm']}",
@@ -364,7 +389,7 @@ def linear_fit(x: list[float], y: list[float]) -> dict:
 
 def trends(runs: list[dict]) -> list[str]:
     lines = []
-    by = {(r["case"], r["tier"]): r for r in runs if _done(r)}
+    by = {(r["case"], r["tier"]): r for r in runs if _done(r) and r["seed"] == 0}
     for tier in sorted({r["tier"] for r in runs}):
         feed = [by.get((c, tier)) for c in ("ti-h0.05-r0", "ti-h0.10-r0", "ti-h0.15-r0")]
         feed = [r for r in feed if r is not None]
@@ -403,13 +428,92 @@ def trends(runs: list[dict]) -> list[str]:
     return lines
 
 
+def scatter(runs: list[dict]) -> list[dict]:
+    """Per (case, tier) finished with two or more seeds: F_c in N over the seeds — mean,
+    sample standard deviation, range — and the mean's error against the measurement."""
+    groups: dict[tuple[str, str], list[dict]] = {}
+    for r in runs:
+        if _done(r) and r["result"]["forces"]["fc_n"] is not None:
+            groups.setdefault((r["case"], r["tier"]), []).append(r)
+    out = []
+    for (case, tier), group in groups.items():
+        if len(group) < 2:
+            continue
+        fc = [r["result"]["forces"]["fc_n"] for r in group]
+        n = len(fc)
+        mean = sum(fc) / n
+        sd = math.sqrt(sum((v - mean) ** 2 for v in fc) / (n - 1))
+        meas = CASES[case].get("measured_n")
+        out.append(
+            {
+                "case": case,
+                "tier": tier,
+                "seeds": sorted(r["seed"] for r in group),
+                "fc_n": fc,
+                "mean_n": mean,
+                "sd_n": sd,
+                "min_n": min(fc),
+                "max_n": max(fc),
+                "measured_n": meas,
+                "mean_error_pct": None if meas is None else 100.0 * (mean - meas) / meas,
+                "error_range_pct": None
+                if meas is None
+                else [100.0 * (min(fc) - meas) / meas, 100.0 * (max(fc) - meas) / meas],
+            }
+        )
+    return out
+
+
+SCATTER_HEADER = [
+    "case",
+    "tier",
+    "seeds",
+    "F_c N per seed",
+    "mean ± sd N",
+    "mean vs measured",
+    "range vs measured",
+]
+
+
+def scatter_rows(runs: list[dict]) -> list[list[str]]:
+    rows = []
+    for g in scatter(runs):
+        err = "—" if g["mean_error_pct"] is None else f"**{g['mean_error_pct']:+.1f} %**"
+        rng = (
+            "—"
+            if g["error_range_pct"] is None
+            else "{:+.1f} … {:+.1f} %".format(*g["error_range_pct"])
+        )
+        rows.append(
+            [
+                g["case"],
+                g["tier"],
+                f"{len(g['seeds'])} ({', '.join(map(str, g['seeds']))})",
+                " / ".join(f"{v:.1f}" for v in g["fc_n"]),
+                f"{g['mean_n']:.1f} ± {g['sd_n']:.1f}",
+                err,
+                rng,
+            ]
+        )
+    return rows
+
+
+def _seed_label(r: dict) -> str:
+    return f", seed {r['seed']}" if r["seed"] else ""
+
+
 def markdown(runs: list[dict]) -> str:
     rows = table_rows(runs)
     out = ["| " + " | ".join(HEADER) + " |", "|" + "---|" * len(HEADER)]
     out += ["| " + " | ".join(row) + " |" for row in rows]
+    spread = scatter_rows(runs)
+    if spread:
+        out += ["", "Over the seeds (lattice jittered by ≤ 1e-3 dx, seed 0 as built):", ""]
+        out += ["| " + " | ".join(SCATTER_HEADER) + " |", "|" + "---|" * len(SCATTER_HEADER)]
+        out += ["| " + " | ".join(row) + " |" for row in spread]
     out += ["", *trends(runs), ""]
     cmds = [
-        f"- `{r['case']}` ({r['tier']}): `{r['meta'].get('command', '?').replace(str(ROOT) + '/', '')}` — started "
+        f"- `{r['case']}` ({r['tier']}{_seed_label(r)}): `{r['meta'].get('command', '?').replace(str(ROOT) + '/', '')}` — started "
         f"{r['meta'].get('started_utc', '?')} on {r['meta'].get('machine', '?')}"
         + (f"; {r['meta']['note']}" if r["meta"].get("note") else "")
         for r in runs
@@ -435,6 +539,7 @@ def main(argv: list[str] | None = None) -> int:
     pr.add_argument("cases", nargs="*", help="case names or groups: a2024, ti-feed, ti-rake, all")
     pr.add_argument("--tier", default="draft", choices=["draft", "standard", "fine"])
     pr.add_argument("--jobs", type=int, default=1)
+    pr.add_argument("--seeds", type=int, default=1, help="runs per case, lattice seeds 0..N−1")
     pr.add_argument("--out", type=Path, default=DEFAULT_OUT)
     pt = sub.add_parser("table", help="tabulate finished runs")
     pt.add_argument("--out", type=Path, default=DEFAULT_OUT)
@@ -446,7 +551,9 @@ def main(argv: list[str] | None = None) -> int:
             print(f"{name:14s} [{spec['group']}] {json.dumps(spec['scene'])}")
         return 0
     if args.cmd == "run":
-        run(expand(args.cases), args.tier, args.out, args.jobs)
+        if args.seeds < 1:
+            raise SystemExit("--seeds must be at least 1")
+        run(expand(args.cases), args.tier, args.out, args.jobs, args.seeds)
         return 0
     runs = load_runs(args.out)
     text = markdown(runs)

@@ -31,7 +31,7 @@ from solver.neighbours import NeighbourSearch, cell_order, make_grid
 from solver.thermal import THERMAL_ADIABATIC, THERMAL_CONDUCTION, THERMAL_OFF
 from solver.threads import CoreGauge
 from solver.timestep import heat_dt_limit, stable_dt, wave_speed_m_s
-from solver.workpiece import lattice
+from solver.workpiece import jitter, lattice
 
 CHUNKS = 100  # progress every ~1 % of the cut
 SAMPLES_PER_CHUNK = 4  # force samples per chunk (each the mean over its steps)
@@ -114,6 +114,7 @@ class CuttingRun:
         self.state = lattice(
             length, height, dx, self.mat[mp.RHO0], fixed_layers(d["resolution"]["smoothing_ratio"])
         )
+        jitter(self.state, dx, d["resolution"]["lattice_seed"])
         n = self.state.shape[1]
         self.work = np.zeros((f.N_WORK, n))
         self.thermal = THERMAL_MODES[phys["thermal"]]

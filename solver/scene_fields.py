@@ -76,6 +76,18 @@ FIELDS: dict[str, Field] = {
         2.0,
         "h/dx must lie in 1.2–2.0 for a filled, stable cubic-spline support",
     ),
+    # 0: the lattice as built. k > 0: every free particle displaced by up to
+    # workpiece.LATTICE_JITTER_DX · dx in x and y (uniform, seeded with k), far below the
+    # resolution; a cut is weakly chaotic, so seeds give the run-to-run scatter of a result
+    # (docs/accuracy.md "Run-to-run scatter"). A study's simulated replicate r runs with the
+    # scene's seed + r − 1 (worker/runs.py), so replicates measure that scatter.
+    "resolution.lattice_seed": Field(
+        "int",
+        0,
+        0,
+        2**31 - 1,
+        "the lattice seed must lie in 0..2147483647 (0 = the lattice as built)",
+    ),
     "physics.thermal": Field("choice", "adiabatic", choices=("adiabatic", "conduction", "off")),
     "physics.damage": Field("bool", False),
     "physics.artificial_stress": Field("bool", True),

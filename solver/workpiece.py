@@ -5,6 +5,7 @@ mass m = ρ0 dx² per unit width, at rest and stress free. Fixed (velocity held 
 bottom `n_fixed` rows and the `n_fixed` end columns at x = 0, away from the tool, which
 starts at the +x end. `n_fixed` ≥ 2h/dx so the kernel support of the moving particles
 stays filled. Sizes come from `solver.scene.workpiece_extent` (one place for the margins).
+`jitter` perturbs the free particles of a lattice for replicate runs (`resolution.lattice_seed`).
 """
 
 import numpy as np
@@ -29,6 +30,25 @@ def lattice(length_m: float, height_m: float, dx_m: float, rho0: float, n_fixed:
     state[f.MASS] = rho0 * dx_m * dx_m
     state[f.FIXED] = ((iy < n_fixed) | (ix < n_fixed)).astype(np.float64)
     return state
+
+
+# Largest displacement of a jittered lattice, in dx: far below the resolution (a 1e-3 dx
+# jitter moved the A2024 draft F_c by a few per cent, the weakly chaotic cut's own scatter;
+# 1e-6 dx by 0.02 %, docs/validation.md), and far too small to change a particle's cell.
+LATTICE_JITTER_DX = 1e-3
+
+
+def jitter(state: np.ndarray, dx_m: float, seed: int) -> None:
+    """Displace every free particle's (x, y) by independent uniform amounts in
+    ±LATTICE_JITTER_DX · dx, drawn by numpy's default_rng(seed); in place. The reference
+    positions (x0, y0), masses and the fixed particles are left as built; seed 0 changes
+    nothing."""
+    if seed == 0:
+        return
+    rng = np.random.default_rng(seed)
+    free = state[f.FIXED] == 0.0
+    for row in (f.X, f.Y):
+        state[row, free] += LATTICE_JITTER_DX * dx_m * rng.uniform(-1.0, 1.0, int(free.sum()))
 
 
 def rectangle(x0_m, y0_m, nx: int, ny: int, dx_m: float, mat) -> np.ndarray:

@@ -331,16 +331,28 @@ def _lost_to(session: Session, run_id: int, replicate: int) -> str:
     return "cancelled" if status == "cancelled" else "abandoned"
 
 
-def scene_for(study: Study, run: Run) -> dict[str, Any]:
-    """The scene of one run: the study's base scene with the run's factor levels applied."""
+def scene_for(study: Study, run: Run, replicate: int = 1) -> dict[str, Any]:
+    """The scene of one replicate of a run: the study's base scene with the run's factor
+    levels applied, and `resolution.lattice_seed` advanced by replicate − 1. The solver is
+    deterministic, so identical replicates would repeat one value; each replicate instead
+    starts from its own jittered lattice (solver/workpiece.py `jitter`, ≤ 1e-3 dx) and the
+    replicates sample the cut's run-to-run scatter. Replicate 1 is the scene as given."""
     import solver
 
-    overrides = {
+    overrides: dict[str, Any] = {
         f.parameter: run.levels[f.name]
         for f in study.factors
         if f.parameter and f.name in run.levels
     }
-    return solver.apply_parameters(study.base_scene or {}, overrides)
+    scene = solver.apply_parameters(study.base_scene or {}, overrides)
+    if replicate > 1:
+        resolution = scene.get("resolution")
+        seed = resolution.get("lattice_seed", 0) if isinstance(resolution, dict) else 0
+        if isinstance(seed, int) and not isinstance(seed, bool):  # else load_scene refuses it
+            scene = solver.apply_parameters(
+                scene, {"resolution.lattice_seed": seed + replicate - 1}
+            )
+    return scene
 
 
 def expected_particle_updates(study: Study, run: Run) -> float:
@@ -383,7 +395,7 @@ def execute_replicate(
     with maker() as session:
         run = session.get(Run, run_id)
         response_output, tier = run.study.response_output, run.study.tier
-        scene_dict = scene_for(run.study, run)
+        scene_dict = scene_for(run.study, run, replicate)
 
     diagnosis: dict[str, Any]
     with Heartbeat(engine, run_id, replicate, worker_id, settings) as heartbeat:

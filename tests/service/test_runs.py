@@ -10,6 +10,7 @@ PostgreSQL + Redis (and the embedded SQLite stack). Timing is shortened with set
 from __future__ import annotations
 
 import copy
+import math
 import time
 from pathlib import Path
 
@@ -302,8 +303,18 @@ def test_each_replicate_is_its_own_task(stack) -> None:
             .order_by(Observation.replicate)
         ).all()
     assert [rep for rep, _ in values] == [1, 2] and counts(url, run_id) == (2, 2)
-    # the solver is deterministic: a simulated replicate reproduces the run's value
-    assert values[0][1] == pytest.approx(values[1][1], rel=1e-12)
+    # each replicate starts from its own lattice (seed = replicate − 1), so the two sample the
+    # cut's scatter instead of repeating one value; replicate 1 is the scene as given
+    with session_scope(url) as s:
+        rows = s.execute(
+            select(RunResult.replicate, RunResult.scene, RunResult.fc_n_per_mm)
+            .where(RunResult.run_id == run_id)
+            .order_by(RunResult.replicate)
+        ).all()
+    assert [r.scene["resolution"]["lattice_seed"] for r in rows] == [0, 1]
+    assert [r.fc_n_per_mm for r in rows] == [v for _, v in values]
+    assert values[0][1] != values[1][1]
+    assert all(math.isfinite(v) for _, v in values)
 
 
 def test_a_message_from_before_replicate_tasks_is_resent_per_replicate(stack) -> None:

@@ -194,3 +194,25 @@ def test_a_study_is_queued_longest_run_first(db_url: str) -> None:
         first, last = runs[ordered[0][0]].levels, runs[ordered[-1][0]].levels
         assert (first["speed"], first["feed"]) == (60.0, 0.07)
         assert (last["speed"], last["feed"]) == (240.0, 0.13)
+
+
+def test_each_replicate_runs_its_own_lattice_seed(db_url: str) -> None:
+    """worker.runs.scene_for: replicate r of a run gets resolution.lattice_seed = the base
+    scene's seed + r − 1 (replicate 1 is the scene as given); the factor levels are applied
+    to every replicate alike."""
+    from worker.runs import scene_for
+
+    request = {**copy.deepcopy(L4_REQUEST), "replicates": 3}
+    with session_scope(db_url) as s:
+        study = create_study(s, request)
+        run = study.runs[0]
+        scenes = [scene_for(study, run, r) for r in (1, 2, 3)]
+        assert [sc.get("resolution", {}).get("lattice_seed", 0) for sc in scenes] == [0, 1, 2]
+        assert {sc["tool"]["rake_deg"] for sc in scenes} == {run.levels["A"]}
+    seeded = copy.deepcopy(request)
+    seeded["scene"].setdefault("resolution", {})["lattice_seed"] = 7
+    with session_scope(db_url) as s:
+        study = create_study(s, seeded)
+        run = study.runs[0]
+        assert scene_for(study, run)["resolution"]["lattice_seed"] == 7
+        assert scene_for(study, run, 3)["resolution"]["lattice_seed"] == 9

@@ -22,7 +22,7 @@ def test_defaults_of_physics_md():
         "width_mm": 1.0,
     }
     assert d["friction"] == 0.3
-    assert d["resolution"] == {"particles_per_chip": 10, "smoothing_ratio": 1.5}
+    assert d["resolution"] == {"particles_per_chip": 10, "smoothing_ratio": 1.5, "lattice_seed": 0}
     assert d["physics"] == {
         "thermal": "adiabatic",
         "damage": False,
@@ -94,6 +94,8 @@ def test_custom_resolution_and_bad_tier():
         ({"resolution": {"particles_per_chip": 3}}, "resolution.particles_per_chip", "4"),
         ({"resolution": {"particles_per_chip": 6.5}}, "resolution.particles_per_chip", "whole"),
         ({"resolution": {"smoothing_ratio": 2.5}}, "resolution.smoothing_ratio", "outside"),
+        ({"resolution": {"lattice_seed": -1}}, "resolution.lattice_seed", "outside"),
+        ({"resolution": {"lattice_seed": 2.5}}, "resolution.lattice_seed", "whole"),
         ({"physics": {"thermal": "conductive"}}, "physics.thermal", "conduction"),
         ({"physics": {"damage": 1}}, "physics.damage", "true or false"),
         ({"physics": {"contact_stiffness": 0.05}}, "physics.contact_stiffness", "outside"),
@@ -220,3 +222,34 @@ def test_scene_parameters_for_the_factor_picker():
     assert "Ti6Al4V-TANH-Niu2019" in params["material"]["choices"]
     assert params["resolution.particles_per_chip"]["kind"] == "int"
     json.dumps(solver.SCENE_PARAMETERS, allow_nan=False)
+
+
+def test_lattice_seed_jitters_only_the_free_particles():
+    """resolution.lattice_seed: 0 is the lattice as built; k > 0 moves each free particle by
+    at most LATTICE_JITTER_DX · dx in x and y, the same for the same k, different for another
+    k; fixed particles, reference positions and masses stay as built."""
+    from solver import fields as f
+    from solver.driver import CuttingRun
+    from solver.workpiece import LATTICE_JITTER_DX
+
+    def state(seed):
+        scene = solver.load_scene({"resolution": {"lattice_seed": seed}}, tier="draft")
+        run = CuttingRun(scene)
+        return run.state.copy(), run.dx
+
+    built, dx = state(0)
+    one, _ = state(1)
+    again, _ = state(1)
+    other, _ = state(2)
+    assert solver.load_scene({}).data["resolution"]["lattice_seed"] == 0
+    free = built[f.FIXED] == 0.0
+    assert 0 < free.sum() < free.size
+    np.testing.assert_array_equal(one, again)
+    for row in (f.X, f.Y):
+        moved = one[row] - built[row]
+        assert np.all(moved[~free] == 0.0)
+        assert np.all(np.abs(moved[free]) <= LATTICE_JITTER_DX * dx)
+        assert np.abs(moved[free]).max() > 0.5 * LATTICE_JITTER_DX * dx  # it does jitter
+        assert np.count_nonzero(other[row] != one[row]) == free.sum()
+    untouched = [r for r in range(built.shape[0]) if r not in (f.X, f.Y)]
+    np.testing.assert_array_equal(one[untouched], built[untouched])
