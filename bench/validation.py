@@ -1,6 +1,7 @@
 """Validation against published cutting data (physics.md §8; docs/validation.md).
 
     python bench/validation.py run [CASE ...] [--tier draft|standard|fine] [--jobs N] [--seeds N]
+                                   [--skip-done]
     python bench/validation.py table [--markdown docs/validation.md]
     python bench/validation.py list
 
@@ -11,7 +12,7 @@ name or by group (`a2024`, `a2024-noreinit`, `ti-feed`, `ti-rake`, `all`); with 
 `--seeds N` runs each case N times, seed k with `resolution.lattice_seed` k (the lattice
 jittered by ≤ 1e-3 dx, solver/workpiece.py; seed 0 is the lattice as built) into
 `<case>-<tier>-seed<k>/` (seed 0: `<case>-<tier>/`): a cut is weakly chaotic and one run is
-one sample of its scatter.
+one sample of its scatter. `--skip-done` leaves out the runs whose directory holds a result.
 `table` reads every finished run under `<out>` and prints the table: F_c (N, N/mm) against
 the measurement, F_t, chip thickness and compression ratio, Ra, wall time, whether the force
 window is settled; for a case run with several seeds, the mean, standard deviation and range of
@@ -165,9 +166,20 @@ def command(name: str, tier: str, out: Path) -> list[str]:
     ]
 
 
-def run(cases: list[str], tier: str, out: Path, jobs: int, seeds: int = 1) -> None:
+def finished(run_dir: Path) -> bool:
+    """A run directory whose stdout.json already ends in a result."""
+    path = run_dir / "stdout.json"
+    text = path.read_text().strip() if path.exists() else ""
+    return bool(text) and "forces" in json.loads(text.splitlines()[-1])
+
+
+def run(
+    cases: list[str], tier: str, out: Path, jobs: int, seeds: int = 1, skip_done: bool = False
+) -> None:
     out.mkdir(parents=True, exist_ok=True)
     pending = [(case, seed) for seed in range(seeds) for case in cases]
+    if skip_done:
+        pending = [(c, k) for c, k in pending if not finished(out / run_name(c, tier, k))]
     active: list[tuple[str, subprocess.Popen, float]] = []
     while pending or active:
         while pending and len(active) < jobs:
@@ -540,6 +552,7 @@ def main(argv: list[str] | None = None) -> int:
     pr.add_argument("--tier", default="draft", choices=["draft", "standard", "fine"])
     pr.add_argument("--jobs", type=int, default=1)
     pr.add_argument("--seeds", type=int, default=1, help="runs per case, lattice seeds 0..N−1")
+    pr.add_argument("--skip-done", action="store_true", help="leave out runs already finished")
     pr.add_argument("--out", type=Path, default=DEFAULT_OUT)
     pt = sub.add_parser("table", help="tabulate finished runs")
     pt.add_argument("--out", type=Path, default=DEFAULT_OUT)
@@ -553,7 +566,7 @@ def main(argv: list[str] | None = None) -> int:
     if args.cmd == "run":
         if args.seeds < 1:
             raise SystemExit("--seeds must be at least 1")
-        run(expand(args.cases), args.tier, args.out, args.jobs, args.seeds)
+        run(expand(args.cases), args.tier, args.out, args.jobs, args.seeds, args.skip_done)
         return 0
     runs = load_runs(args.out)
     text = markdown(runs)

@@ -50,7 +50,10 @@ def summary(run: Run) -> dict[str, Any]:
     for r in run.results:
         body = dict(r.result or {})
         body.pop("scene", None)
-        results.append({"replicate": r.replicate, "tier": r.tier, **body})
+        resolution = (r.scene or {}).get("resolution") or {}
+        # the replicate's lattice (worker.runs.scene_for): with it the run can be re-simulated
+        seed = {"lattice_seed": resolution.get("lattice_seed", 0)}
+        results.append({"replicate": r.replicate, "tier": r.tier, **seed, **body})
     first = results[0] if results else None
     return {
         "id": run.id,

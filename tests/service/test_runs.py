@@ -17,6 +17,8 @@ from pathlib import Path
 import pytest
 from sqlalchemy import select, update
 
+from api.services.runs import get_run
+from api.services.runs import summary as run_summary
 from db.arrays import unpack_arrays
 from db.models import Observation, Run, RunReplicate, RunResult, Study, utcnow
 from db.session import session_scope
@@ -312,6 +314,9 @@ def test_each_replicate_is_its_own_task(stack) -> None:
             .order_by(RunResult.replicate)
         ).all()
     assert [r.scene["resolution"]["lattice_seed"] for r in rows] == [0, 1]
+    with session_scope(url) as s:
+        body = run_summary(get_run(s, run_id))
+    assert [(r["replicate"], r["lattice_seed"]) for r in body["results"]] == [(1, 0), (2, 1)]
     assert [r.fc_n_per_mm for r in rows] == [v for _, v in values]
     assert values[0][1] != values[1][1]
     assert all(math.isfinite(v) for _, v in values)
