@@ -37,6 +37,9 @@ import subprocess
 import time
 from pathlib import Path
 
+from scipy.stats import t as student_t
+from scipy.stats import ttest_ind as student_ttest
+
 ROOT = Path(__file__).resolve().parent.parent
 DEFAULT_OUT = ROOT / "bench" / "results" / "validation"
 KERF = ROOT / ".venv" / "bin" / "kerf"
@@ -440,9 +443,62 @@ def trends(runs: list[dict]) -> list[str]:
     return lines
 
 
+def _mean_sd(values: list[float]) -> tuple[float, float]:
+    n = len(values)
+    mean = sum(values) / n
+    return mean, math.sqrt(sum((v - mean) ** 2 for v in values) / (n - 1)) if n > 1 else math.nan
+
+
+def seed_trends(runs: list[dict]) -> list[str]:
+    """The Ti6Al4V trends on the means over the seeds, where a case has two or more: F_c
+    against h_uc (least squares on the means) and Ra against rake (means ± sd, and Welch's
+    t-test of the lowest against the highest rake: is the difference beyond the scatter?)."""
+    lines = []
+    groups: dict[tuple[str, str], list[dict]] = {}
+    for r in runs:
+        if _done(r):
+            groups.setdefault((r["case"], r["tier"]), []).append(r)
+    for tier in sorted({t for _, t in groups}):
+        feed = [groups.get((c, tier), []) for c in ("ti-h0.05-r0", "ti-h0.10-r0", "ti-h0.15-r0")]
+        if len(feed) == 3 and all(len(g) >= 2 for g in feed):
+            x = [CASES[g[0]["case"]]["scene"]["cut"]["uncut_chip_thickness_mm"] for g in feed]
+            stats = [_mean_sd([r["result"]["forces"]["fc_n_per_mm"] for r in g]) for g in feed]
+            fit = linear_fit(x, [m for m, _ in stats])
+            pts = ", ".join(
+                f"{a} mm → {m:.1f} ± {sd:.1f} N/mm ({len(g)} seeds)"
+                for a, (m, sd), g in zip(x, stats, feed, strict=True)
+            )
+            lines.append(
+                f"- Ti6Al4V {tier}, mean F_c over the seeds against h_uc (rake 0°): {pts}. Least "
+                f"squares F_c = {fit['intercept']:.1f} + {fit['slope']:.0f}·h_uc N/mm, "
+                f"R² = {fit['r2']:.4f}."
+            )
+        rake = [groups.get((c, tier), []) for c in ("ti-h0.10-r0", "ti-h0.10-r7", "ti-h0.10-r15")]
+        if len(rake) == 3 and all(len(g) >= 2 for g in rake):
+            ra = [[ra_reevaluated(r["dir"], 0.1)[0] for r in g] for g in rake]
+            if any(v is None for g in ra for v in g):
+                continue
+            stats = [_mean_sd(g) for g in ra]
+            means = [m for m, _ in stats]
+            falling = all(b < a for a, b in zip(means, means[1:], strict=False))
+            p_value = float(student_ttest(ra[0], ra[-1], equal_var=False).pvalue)
+            pts = ", ".join(
+                f"{CASES[g[0]['case']]['scene']['tool']['rake_deg']}° → {m:.2f} ± {sd:.2f} µm "
+                f"({len(g)} seeds)"
+                for (m, sd), g in zip(stats, rake, strict=True)
+            )
+            lines.append(
+                f"- Ti6Al4V {tier}, mean Ra (re-evaluated) over the seeds against rake (h_uc "
+                f"0.1 mm): {pts}: the means {'fall' if falling else 'do **not** fall'} "
+                f"monotonically; lowest vs highest rake, Welch's t-test p = {p_value:.3f}."
+            )
+    return lines
+
+
 def scatter(runs: list[dict]) -> list[dict]:
     """Per (case, tier) finished with two or more seeds: F_c in N over the seeds — mean,
-    sample standard deviation, range — and the mean's error against the measurement."""
+    sample standard deviation, range, the 95 % Student-t interval of the mean — and the
+    mean's error against the measurement."""
     groups: dict[tuple[str, str], list[dict]] = {}
     for r in runs:
         if _done(r) and r["result"]["forces"]["fc_n"] is not None:
@@ -452,9 +508,11 @@ def scatter(runs: list[dict]) -> list[dict]:
         if len(group) < 2:
             continue
         fc = [r["result"]["forces"]["fc_n"] for r in group]
+        ra = [r["result"]["surface"]["ra_um"] for r in group]
         n = len(fc)
         mean = sum(fc) / n
         sd = math.sqrt(sum((v - mean) ** 2 for v in fc) / (n - 1))
+        half = float(student_t.ppf(0.975, n - 1)) * sd / math.sqrt(n)  # 95 % interval of the mean
         meas = CASES[case].get("measured_n")
         out.append(
             {
@@ -467,7 +525,13 @@ def scatter(runs: list[dict]) -> list[dict]:
                 "min_n": min(fc),
                 "max_n": max(fc),
                 "measured_n": meas,
+                "mean_ci95_n": [mean - half, mean + half],
+                "ra_um": ra,
+                "ra_mean_sd_um": list(_mean_sd(ra)) if None not in ra else None,
                 "mean_error_pct": None if meas is None else 100.0 * (mean - meas) / meas,
+                "mean_ci95_error_pct": None
+                if meas is None
+                else [100.0 * (mean - half - meas) / meas, 100.0 * (mean + half - meas) / meas],
                 "error_range_pct": None
                 if meas is None
                 else [100.0 * (min(fc) - meas) / meas, 100.0 * (max(fc) - meas) / meas],
@@ -482,15 +546,22 @@ SCATTER_HEADER = [
     "seeds",
     "F_c N per seed",
     "mean ± sd N",
-    "mean vs measured",
+    "mean vs measured (95 % interval of the mean)",
     "range vs measured",
+    "Ra µm mean ± sd",
 ]
 
 
 def scatter_rows(runs: list[dict]) -> list[list[str]]:
     rows = []
     for g in scatter(runs):
-        err = "—" if g["mean_error_pct"] is None else f"**{g['mean_error_pct']:+.1f} %**"
+        err = (
+            "—"
+            if g["mean_error_pct"] is None
+            else "**{:+.1f} %** ({:+.1f} … {:+.1f} %)".format(
+                g["mean_error_pct"], *g["mean_ci95_error_pct"]
+            )
+        )
         rng = (
             "—"
             if g["error_range_pct"] is None
@@ -505,6 +576,9 @@ def scatter_rows(runs: list[dict]) -> list[list[str]]:
                 f"{g['mean_n']:.1f} ± {g['sd_n']:.1f}",
                 err,
                 rng,
+                "—"
+                if g["ra_mean_sd_um"] is None
+                else "{:.2f} ± {:.2f}".format(*g["ra_mean_sd_um"]),
             ]
         )
     return rows
@@ -523,7 +597,7 @@ def markdown(runs: list[dict]) -> str:
         out += ["", "Over the seeds (lattice jittered by ≤ 1e-3 dx, seed 0 as built):", ""]
         out += ["| " + " | ".join(SCATTER_HEADER) + " |", "|" + "---|" * len(SCATTER_HEADER)]
         out += ["| " + " | ".join(row) + " |" for row in spread]
-    out += ["", *trends(runs), ""]
+    out += ["", *trends(runs), *seed_trends(runs), ""]
     cmds = [
         f"- `{r['case']}` ({r['tier']}{_seed_label(r)}): `{r['meta'].get('command', '?').replace(str(ROOT) + '/', '')}` — started "
         f"{r['meta'].get('started_utc', '?')} on {r['meta'].get('machine', '?')}"
