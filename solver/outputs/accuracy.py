@@ -7,7 +7,9 @@ or no finer run exists to compare it with, the figure is None and `basis` says s
 on whole cuts (the A2024 case of physics.md §8 at 800 m/min, ppc 4–28; the default Ti6Al4V
 scene, ppc 4–10) with the default physics since 4647cf6: the differences oscillate (no Richardson
 extrapolate), so the figure is the observed difference against the finest run, not a bound. A single
-run also scatters by a few per cent (a cut is weakly chaotic; docs/accuracy.md).
+run also scatters (a cut is weakly chaotic): over lattices jittered by 1e-3 dx
+(`resolution.lattice_seed`, 2026-12-18) F_c's standard deviation was 0.7–4.2 % at draft and
+1.6–4.4 % at standard (docs/accuracy.md, "Run-to-run scatter"); the basis says so.
 """
 
 from __future__ import annotations
@@ -18,19 +20,20 @@ TIER_EXPECTED_ERROR: dict[str, tuple[float | None, str]] = {
         7.0,
         "docs/accuracy.md, whole cuts: the default Ti6Al4V scene ppc 6 vs ppc 10: −7.0 %; "
         "A2024-T351 (physics.md §8, 800 m/min) ppc 6 vs ppc 28: +6.7 %; oscillatory, no "
-        "Richardson extrapolate; the larger kept; one run also scatters by a few per cent",
+        "Richardson extrapolate; the larger kept; one run also scatters: F_c sd 0.7–4.2 % over "
+        "jittered lattices (Ti6Al4V, 3 seeds per scene)",
     ),
     "standard": (
         5.3,
         "docs/accuracy.md: A2024-T351 (physics.md §8 case, 800 m/min, whole 1.6 mm cut), ppc "
-        "10 vs ppc 28: +5.3 % (oscillatory, no Richardson extrapolate); one run also scatters "
-        "by a few per cent",
+        "10 vs ppc 28: +5.3 % (oscillatory, no Richardson extrapolate); one run also scatters: "
+        "F_c sd 1.6–4.4 % over jittered lattices (A2024 200 m/min 4 seeds, Ti6Al4V 3 seeds)",
     ),
     "fine": (
         2.7,
         "docs/accuracy.md: A2024-T351 (physics.md §8 case, 800 m/min, whole 1.6 mm cut), ppc "
         "20 vs ppc 28: +2.7 % (oscillatory: ppc 14 lies at +1.4 %, so a difference against "
-        "one finer run, not a bound); one run also scatters by a few per cent",
+        "one finer run, not a bound); the run-to-run scatter at this tier is not measured",
     ),
 }
 
