@@ -43,6 +43,8 @@ def simulated_study(open_page, api_json, shoot):
         page.goto("/#/new")
         page.fill("#study-name", "tiny L4 draft cut")
         page.check("input[name=mode][value=simulated]")
+        # simulated replicates are jittered lattices (worker.runs.scene_for): the form says so
+        expect(page.locator("label:has(#replicates) .hint")).to_contain_text("jittered lattice")
         # a short, coarse cut: ~250 particles, ~1000 steps, yet long enough to leave a few
         # points of machined surface behind the tool (0.05 mm, the shortest, leaves one)
         page.fill("input[name='cut.length_mm']", "0.15")

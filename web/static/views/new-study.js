@@ -285,6 +285,9 @@ export async function renderNewStudy(root) {
           "label.field.narrow",
           h("span.lbl", "Replicates"),
           input("replicates", state.replicates, (v) => (state.replicates = v === "" ? "" : Number(v)), { type: "number", min: "1", max: "50", step: "1", id: "replicates" }),
+          state.mode === "simulated"
+            ? h("span.hint", "each simulated replicate starts from its own jittered lattice (≤ 0.001 dx), so their spread is the cut's run-to-run scatter")
+            : null,
         ),
       ),
     );
