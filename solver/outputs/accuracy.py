@@ -9,7 +9,7 @@ scene, ppc 4–10) with the default physics since 4647cf6: the differences oscil
 extrapolate), so the figure is the observed difference against the finest run, not a bound. A single
 run also scatters (a cut is weakly chaotic): over lattices jittered by 1e-3 dx
 (`resolution.lattice_seed`, 2026-12-18) F_c's standard deviation was 0.7–4.2 % at draft and
-1.6–4.4 % at standard (docs/accuracy.md, "Run-to-run scatter"); the basis says so.
+1.1–4.4 % at standard (docs/accuracy.md, "Run-to-run scatter"); the basis says so.
 """
 
 from __future__ import annotations
@@ -27,7 +27,7 @@ TIER_EXPECTED_ERROR: dict[str, tuple[float | None, str]] = {
         5.3,
         "docs/accuracy.md: A2024-T351 (physics.md §8 case, 800 m/min, whole 1.6 mm cut), ppc "
         "10 vs ppc 28: +5.3 % (oscillatory, no Richardson extrapolate); one run also scatters: "
-        "F_c sd 1.6–4.4 % over jittered lattices (A2024 200 m/min 4 seeds, Ti6Al4V 3 seeds)",
+        "F_c sd 1.1–4.4 % over jittered lattices (A2024 800/400/200 m/min, Ti6Al4V; 3–4 seeds)",
     ),
     "fine": (
         2.7,
