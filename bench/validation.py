@@ -449,15 +449,21 @@ def _mean_sd(values: list[float]) -> tuple[float, float]:
     return mean, math.sqrt(sum((v - mean) ** 2 for v in values) / (n - 1)) if n > 1 else math.nan
 
 
+def by_case_tier(runs: list[dict]) -> dict[tuple[str, str], list[dict]]:
+    """The finished runs grouped by (case, tier), seeds in order."""
+    groups: dict[tuple[str, str], list[dict]] = {}
+    for r in runs:
+        if _done(r):
+            groups.setdefault((r["case"], r["tier"]), []).append(r)
+    return groups
+
+
 def seed_trends(runs: list[dict]) -> list[str]:
     """The Ti6Al4V trends on the means over the seeds, where a case has two or more: F_c
     against h_uc (least squares on the means) and Ra against rake (means ± sd, and Welch's
     t-test of the lowest against the highest rake: is the difference beyond the scatter?)."""
     lines = []
-    groups: dict[tuple[str, str], list[dict]] = {}
-    for r in runs:
-        if _done(r):
-            groups.setdefault((r["case"], r["tier"]), []).append(r)
+    groups = by_case_tier(runs)
     for tier in sorted({t for _, t in groups}):
         feed = [groups.get((c, tier), []) for c in ("ti-h0.05-r0", "ti-h0.10-r0", "ti-h0.15-r0")]
         if len(feed) == 3 and all(len(g) >= 2 for g in feed):
@@ -499,19 +505,15 @@ def scatter(runs: list[dict]) -> list[dict]:
     """Per (case, tier) finished with two or more seeds: F_c in N over the seeds — mean,
     sample standard deviation, range, the 95 % Student-t interval of the mean — and the
     mean's error against the measurement."""
-    groups: dict[tuple[str, str], list[dict]] = {}
-    for r in runs:
-        if _done(r) and r["result"]["forces"]["fc_n"] is not None:
-            groups.setdefault((r["case"], r["tier"]), []).append(r)
     out = []
-    for (case, tier), group in groups.items():
+    for (case, tier), runs_of_case in by_case_tier(runs).items():
+        group = [r for r in runs_of_case if r["result"]["forces"]["fc_n"] is not None]
         if len(group) < 2:
             continue
         fc = [r["result"]["forces"]["fc_n"] for r in group]
         ra = [r["result"]["surface"]["ra_um"] for r in group]
         n = len(fc)
-        mean = sum(fc) / n
-        sd = math.sqrt(sum((v - mean) ** 2 for v in fc) / (n - 1))
+        mean, sd = _mean_sd(fc)
         half = float(student_t.ppf(0.975, n - 1)) * sd / math.sqrt(n)  # 95 % interval of the mean
         meas = CASES[case].get("measured_n")
         out.append(

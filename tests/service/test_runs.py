@@ -308,16 +308,13 @@ def test_each_replicate_is_its_own_task(stack) -> None:
     # each replicate starts from its own lattice (seed = replicate − 1), so the two sample the
     # cut's scatter instead of repeating one value; replicate 1 is the scene as given
     with session_scope(url) as s:
-        rows = s.execute(
-            select(RunResult.replicate, RunResult.scene, RunResult.fc_n_per_mm)
-            .where(RunResult.run_id == run_id)
-            .order_by(RunResult.replicate)
-        ).all()
-    assert [r.scene["resolution"]["lattice_seed"] for r in rows] == [0, 1]
-    with session_scope(url) as s:
-        body = run_summary(get_run(s, run_id))
+        run = get_run(s, run_id)  # results in replicate order
+        seeds = [r.scene["resolution"]["lattice_seed"] for r in run.results]
+        fc = [r.fc_n_per_mm for r in run.results]
+        body = run_summary(run)
+    assert seeds == [0, 1]
     assert [(r["replicate"], r["lattice_seed"]) for r in body["results"]] == [(1, 0), (2, 1)]
-    assert [r.fc_n_per_mm for r in rows] == [v for _, v in values]
+    assert fc == [v for _, v in values]
     assert values[0][1] != values[1][1]
     assert all(math.isfinite(v) for _, v in values)
 
