@@ -29,6 +29,11 @@ DEFAULT_PHYSICS = {
     # the verification scenes keep the plain symmetric pair force unless a test asks for the
     # corrected one (cutting scenes default to it: scene_fields.py)
     "momentum_correction": False,
+    # the quadratic-MLS gradient at free-surface particles (step.surface_gradient; needs the
+    # momentum correction; full-list passes). Verification scenes only: its surface operator is
+    # ~2.4× stiffer than the linear one and at CFL 0.3 a cut creates energy with it (A2024
+    # draft: balance error −39 %; docs/validation.md, "Oscillating plate"), so scenes do not offer it
+    "surface_correction": False,
     "artificial_viscosity_alpha": 1.0,
     "artificial_viscosity_beta": 1.0,
     "contact_stiffness": 1.0,
@@ -46,7 +51,7 @@ class Block:
         self.dx = dx_m
         self.h = smoothing_ratio * dx_m
         n = state.shape[1]
-        self.work = np.zeros((f.N_WORK, n))
+        self.work = np.zeros((f.work_rows(physics.get("surface_correction", False)), n))
         self.temp = (
             np.asarray(temperature_k, dtype=np.float64) if thermal != THERMAL_OFF else np.zeros(1)
         )

@@ -469,4 +469,8 @@ def options(h, dx, phys, thermal, damage_on, friction, d0, wave_speed, heat_dt) 
     # each pair evaluated once, one block of particles per thread (step.py's half-pair passes;
     # 0 takes the full-list passes: the same equations, kept for A/B timing and the tests)
     o[st.O_HALF_PAIRS] = 1.0
+    if phys.get("surface_correction", False):
+        # the quadratic-MLS surface gradient (step.surface_gradient) runs in the full-list passes
+        o[st.O_SURFACE_CORRECTION] = 1.0
+        o[st.O_HALF_PAIRS] = 0.0
     return o

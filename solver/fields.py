@@ -55,3 +55,14 @@ LXX = 18
 LXY = 19
 LYY = 20
 N_WORK = 21
+# rows allocated only with the surface correction (work_rows; step.surface_gradient): the
+# quadratic-MLS gradient operator C_i (the first two rows of A_i⁻¹, 2 × 5, row-major) of a
+# free-surface particle, and the flag that it replaces L_i this step
+SC0 = 21  # SC0 … SC0 + 9
+SC_ON = 31
+N_WORK_SURFACE = 32
+
+
+def work_rows(surface_correction: bool) -> int:
+    """Rows of the work array: the surface-correction rows only where that option is on."""
+    return N_WORK_SURFACE if surface_correction else N_WORK

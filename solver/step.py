@@ -19,6 +19,8 @@ old state is forward Euler for the elastic oscillator and grows without bound.)
    corrected gradient of each side (Bonet & Lok 1999, in ρ² form; see force_pass);
    Π and R keep ∇_i W_ij;
 5. `motion_pass`: tool contact (contact.py), v, x, e, conduction and friction heat.
+Verification scenes may take the quadratic-MLS gradient at free-surface particles
+(O_SURFACE_CORRECTION, `surface_gradient`) in the full-list passes; cuts do not (block.py).
 Steps 2 and 4 run by default as the half-pair passes (`gradient_pass_half`, `force_pass_half`,
 below): the same equations with each pair evaluated once; the full-list passes serve the MLS
 re-initialisation, which reads the full list.
@@ -67,7 +69,8 @@ O_REINIT = 16  # MLS density re-initialisation interval in steps (0 = off)
 O_CONTACT = 17  # 1 = a tool is present
 O_MOMENTUM_CORRECTION = 18  # 1 = corrected-gradient momentum and energy equations (force_pass)
 O_HALF_PAIRS = 19  # 1 = the half-pair passes (below), each pair once (driver.options: on)
-O_SIZE = 20
+O_SURFACE_CORRECTION = 20  # 1 = quadratic MLS gradient at free-surface particles
+O_SIZE = 21
 
 # Correction-matrix eigenvalue below which a particle counts as free surface (interior ≈ 1,
 # a flat free surface ≈ 0.5), and the floor the matrix is lifted to before inversion.
@@ -90,6 +93,7 @@ def gradient_pass(state, work, vl, vnn, nbr, nnb, nb_dwr, nb_w, opts, n_active=-
     h = opts[O_H]
     correct = opts[O_KERNEL_CORRECTION] != 0.0
     keep_l = opts[O_MOMENTUM_CORRECTION] != 0.0
+    surface = opts[O_SURFACE_CORRECTION] != 0.0 and keep_l  # its force needs the corrected form
     inv_h = 1.0 / h
     sigma = sigma_2d(h)
     r2_max = 4.0 * h * h
@@ -132,6 +136,10 @@ def gradient_pass(state, work, vl, vnn, nbr, nnb, nb_dwr, nb_w, opts, n_active=-
             g11 += dvy * gy
         nnb[i] = k
         finish_gradient(state, work, i, m00, m01, m11, g00, g01, g10, g11, correct, keep_l)
+        if surface:  # (the SC rows exist only then: fields.work_rows)
+            work[f.SC_ON, i] = 0.0
+            if state[f.FREE, i] != 0.0:
+                surface_gradient(state, work, i, nbr, nnb, nb_w)
 
 
 @njit(cache=True, fastmath=PAIR_FASTMATH)
@@ -169,12 +177,113 @@ def finish_gradient(state, work, i, m00, m01, m11, g00, g01, g10, g11, correct, 
         work[f.GYY, i] = g11
 
 
+# Smallest pivot of the unit-diagonal 5 × 5 MLS moment matrix below which a free-surface particle
+# keeps the linear correction (too few or too collinear neighbours); a flat free surface at
+# h = 1.5 dx has 0.109, a ±0.2 dx jittered block's surface passes everywhere.
+SC_PIVOT_MIN = 0.03
+
+
+@njit(cache=True, fastmath=PAIR_FASTMATH)
+def surface_gradient(state, work, i, nbr, nnb, nb_w):
+    """Quadratic moving-least-squares velocity gradient of a free-surface particle i.
+
+    The kernel-corrected gradient is exact for linear fields only; on a one-sided
+    neighbourhood it evaluates a curved field at the neighbourhood's centroid, not at x_i (a
+    bending plate's top row sees the strain of a point 0.42 dx inside at h = 1.5 dx, which
+    leaves the plate ~10 % soft at 10 particles through the thickness: docs/validation.md).
+    Here (∇v)_i = Σ_j V_j W_ij (v_j − v_i) ⊗ C_i p_ij with p_ij = (Δx, Δy, ½Δx², ΔxΔy, ½Δy²),
+    Δ = x_j − x_i, A_i = Σ_j V_j W_ij p_ij p_ijᵀ and C_i the first two rows of A_i⁻¹: exact for
+    quadratic fields (the finite-particle idea of Liu & Liu, Arch. Comput. Methods Eng. 17
+    (2010) 25). C_i goes to work[SC0 …] for the matching pair force (pair vectors
+    β_ij = W_ij C_i p_ij, force_pass)."""
+    a = np.zeros((5, 5))
+    rhs = np.zeros((5, 2))
+    p = np.empty(5)
+    xi = state[f.X, i]
+    yi = state[f.Y, i]
+    for k in range(nnb[i]):
+        j = nbr[i, k]
+        ddx = state[f.X, j] - xi
+        ddy = state[f.Y, j] - yi
+        wv = nb_w[i, k] * state[f.MASS, j] / state[f.RHO, j]
+        p[0] = ddx
+        p[1] = ddy
+        p[2] = 0.5 * ddx * ddx
+        p[3] = ddx * ddy
+        p[4] = 0.5 * ddy * ddy
+        dvx = state[f.VX, j] - state[f.VX, i]
+        dvy = state[f.VY, j] - state[f.VY, i]
+        for r in range(5):
+            for c in range(5):
+                a[r, c] += wv * p[r] * p[c]
+            rhs[r, 0] += wv * p[r] * dvx
+            rhs[r, 1] += wv * p[r] * dvy
+    # scale to unit diagonal (Δ² terms are dx² smaller), invert by Gauss–Jordan without pivoting
+    # (A is symmetric positive semi-definite); give up on a small pivot
+    scale = np.empty(5)
+    for r in range(5):
+        if a[r, r] <= 0.0:
+            return
+        scale[r] = 1.0 / math.sqrt(a[r, r])
+    for r in range(5):
+        for c in range(5):
+            a[r, c] *= scale[r] * scale[c]
+    inv = np.eye(5)
+    for col in range(5):
+        piv = a[col, col]
+        if piv < SC_PIVOT_MIN:
+            return
+        for c in range(5):
+            a[col, c] /= piv
+            inv[col, c] /= piv
+        for r in range(5):
+            if r != col:
+                fac = a[r, col]
+                if fac != 0.0:
+                    for c in range(5):
+                        a[r, c] -= fac * a[col, c]
+                        inv[r, c] -= fac * inv[col, c]
+    # A⁻¹ = S inv S; C = rows 0, 1
+    for r in range(2):
+        for c in range(5):
+            work[f.SC0 + 5 * r + c, i] = scale[r] * inv[r, c] * scale[c]
+    gxx = 0.0
+    gxy = 0.0
+    gyx = 0.0
+    gyy = 0.0
+    for c in range(5):
+        c0 = work[f.SC0 + c, i]
+        c1 = work[f.SC0 + 5 + c, i]
+        gxx += c0 * rhs[c, 0]
+        gxy += c1 * rhs[c, 0]
+        gyx += c0 * rhs[c, 1]
+        gyy += c1 * rhs[c, 1]
+    work[f.GXX, i] = gxx
+    work[f.GXY, i] = gxy
+    work[f.GYX, i] = gyx
+    work[f.GYY, i] = gyy
+    work[f.SC_ON, i] = 1.0
+
+
+@njit(cache=True, fastmath=PAIR_FASTMATH)
+def surface_beta(work, i, wij, ddx, ddy):
+    """β_ij = W_ij C_i p_ij (surface_gradient), Δ = (ddx, ddy) = x_j − x_i."""
+    p2 = 0.5 * ddx * ddx
+    p3 = ddx * ddy
+    p4 = 0.5 * ddy * ddy
+    bx = (work[f.SC0, i] * ddx + work[f.SC0 + 1, i] * ddy + work[f.SC0 + 2, i] * p2
+          + work[f.SC0 + 3, i] * p3 + work[f.SC0 + 4, i] * p4)  # fmt: skip
+    by = (work[f.SC0 + 5, i] * ddx + work[f.SC0 + 6, i] * ddy + work[f.SC0 + 7, i] * p2
+          + work[f.SC0 + 8, i] * p3 + work[f.SC0 + 9, i] * p4)  # fmt: skip
+    return wij * bx, wij * by
+
+
 @njit(cache=True, fastmath=PAIR_FASTMATH)
 def pair_stress(
     gx, gy, vdx, vdy, visc, rxx, ryy, rxy,
     sxx_i, syy_i, sxy_i, lxx_i, lxy_i, lyy_i,
     sxx_j, syy_j, sxy_j, lxx_j, lxy_j, lyy_j,
-    momentum_correct,
+    momentum_correct, sc_i=False, bix=0.0, biy=0.0, sc_j=False, bjx=0.0, bjy=0.0,
 ):  # fmt: skip
     """The stress term of one pair, t_ij with dv_i/dt = Σ_j m_j t_ij, and the work rates w_i, w_j
     with de_i/dt = −Σ_j m_j w_ij and de_j/dt = −Σ_i m_i w_ji (force_pass's equations), from
@@ -191,6 +300,12 @@ def pair_stress(
         liy = lxy_i * gx + lyy_i * gy
         ljx = lxx_j * gx + lxy_j * gy  # L_j ∇_i W_ij
         ljy = lxy_j * gx + lyy_j * gy
+        if sc_i:  # the quadratic-MLS pair vectors of free-surface particles (surface_gradient)
+            lix = bix
+            liy = biy
+        if sc_j:
+            ljx = bjx
+            ljy = bjy
         sig_i_x = sxx_i * lix + sxy_i * liy  # σ_i/ρ_i² L_i ∇_i W_ij
         sig_i_y = sxy_i * lix + syy_i * liy
         sig_j_x = sxx_j * ljx + sxy_j * ljy  # σ_j/ρ_j² L_j ∇_i W_ij
@@ -240,7 +355,9 @@ def force_pass(state, work, temp, nbr, nnb, nb_dwr, nb_w, mat, opts, n_active=-1
     = σ_i : (∇̃v)_i / ρ_i (with m_j/ρ_i for V_j) for the stress part, so that the pair's
     Σ m de/dt cancels its d(KE)/dt exactly. Π and R are pair stabilisers, not a consistent
     divergence: they keep ∇_i W_ij (with L_i ∇W the viscous pair work v_ij·L_i ∇_i W_ij Π_ij
-    would lose its sign, i.e. AV could create energy). A frozen neighbour (j ≥ n_active) keeps
+    would lose its sign, i.e. AV could create energy). With O_SURFACE_CORRECTION a free-surface
+    particle's L_i ∇_i W_ij is replaced by its quadratic-MLS pair vector β_ij (surface_gradient),
+    the same dual pair. A frozen neighbour (j ≥ n_active) keeps
     the L_j and σ_j of its last active step (both 0 if it never was active)."""
     n = state.shape[1] if n_active < 0 else n_active
     h = opts[O_H]
@@ -253,6 +370,7 @@ def force_pass(state, work, temp, nbr, nnb, nb_dwr, nb_w, mat, opts, n_active=-1
     conduct = opts[O_THERMAL] == THERMAL_CONDUCTION
     k_th = mat[mp.CONDUCTIVITY]
     momentum_correct = opts[O_MOMENTUM_CORRECTION] != 0.0
+    surface = opts[O_SURFACE_CORRECTION] != 0.0 and momentum_correct
     for i in prange(n):
         xi = state[f.X, i]
         yi = state[f.Y, i]
@@ -305,10 +423,24 @@ def force_pass(state, work, temp, nbr, nnb, nb_dwr, nb_w, mat, opts, n_active=-1
                     xs_x -= xsph_pair(eps_xsph, state[f.MASS, j], rho_mean, vdx, wij)
                     xs_y -= xsph_pair(eps_xsph, state[f.MASS, j], rho_mean, vdy, wij)
             mj = state[f.MASS, j]
+            sc_i = surface and work[f.SC_ON, i] != 0.0
+            sc_j = surface and work[f.SC_ON, j] != 0.0
+            bix = 0.0
+            biy = 0.0
+            bjx = 0.0
+            bjy = 0.0
+            if sc_i or sc_j:
+                wij = nb_w[i, k]
+                if sc_i:
+                    bix, biy = surface_beta(work, i, wij, -dx, -dy)  # β_ij
+                if sc_j:
+                    bjx, bjy = surface_beta(work, j, wij, dx, dy)  # β_ji, enters as −β_ji
+                    bjx = -bjx
+                    bjy = -bjy
             tx, ty, w_i, _ = pair_stress(
                 gx, gy, vdx, vdy, visc, rxx, ryy, rxy, sxx_i, syy_i, sxy_i, lxx_i, lxy_i, lyy_i,
                 work[f.SIG_XX, j], work[f.SIG_YY, j], work[f.SIG_XY, j], work[f.LXX, j],
-                work[f.LXY, j], work[f.LYY, j], momentum_correct,
+                work[f.LXY, j], work[f.LYY, j], momentum_correct, sc_i, bix, biy, sc_j, bjx, bjy,
             )  # fmt: skip
             ax += mj * tx
             ay += mj * ty

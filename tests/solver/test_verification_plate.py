@@ -2,8 +2,9 @@
 clamped at one end, released with the first bending mode's velocity profile; its period must
 match thin-plate theory.
 
-physics.md §8 asks for 5 %; this scheme does not reach it at affordable resolution, with or
-without the momentum correction. The analytic period is the right one for this set-up: plane
+physics.md §8 asks for 5 %; the cutting scenes' scheme does not reach it at affordable
+resolution, with or without the momentum correction (the verification option
+surface_correction does: below). The analytic period is the right one for this set-up: plane
 strain (the solver keeps ε_zz = 0, so the bending modulus is E/(1 − ν²)), L = 0.2 m is the
 free length from the clamp face at x = 0 (the fixed columns lie at x < 0), and the plate is
 exactly H thick (particles at cell centres, ±H/2 the outer cell faces). It is not a clamp or
@@ -34,6 +35,11 @@ stress, growing with n: KE + strain energy ends 19–20 % (n = 20) and 39–45 %
 the initial KE in both forms, so these figures are not converged values (the +4.5 % at n = 30
 does not meet §8 in any useful sense). † without AS the plate at n ≥ 16 loses 8–26 % of its energy to the
 tensile instability after the first quarter period (AV dissipates it); AS stays on here.
+
+Most of the corrected form's remaining error is the surface row's gradient (evaluated at its
+neighbourhood's centroid, 0.42 dx inside at n = 10): with the quadratic surface gradient
+(Block option surface_correction, test_surface_correction.py) the plate gives +3.98 % at n = 10
+without AS and +4.95 % at n = 16 with it (docs/validation.md, "the oscillating plate within 5 %").
 
 The default test holds the measured figure at n = 10 with a margin (< 20 %) so a regression
 (e.g. the unstable stress/velocity ordering this test caught) fails it; the corrected form is
