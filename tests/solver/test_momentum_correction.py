@@ -52,6 +52,16 @@ def forces(b):
     return b.work[f.AX].copy(), b.work[f.AY].copy(), b.work[f.DE].copy()
 
 
+def assert_pair_terms_conserve(b, ax, ay, de):
+    """Σ m a = 0 and Σ m (de/dt + v·a) = 0 to round-off: the pair terms are antisymmetric."""
+    m, vx, vy = b.state[f.MASS], b.state[f.VX], b.state[f.VY]
+    scale = np.sum(m * np.hypot(ax, ay))
+    assert abs(np.sum(m * ax)) < 1e-12 * scale
+    assert abs(np.sum(m * ay)) < 1e-12 * scale
+    power = np.sum(m * (vx * ax + vy * ay))
+    assert abs(np.sum(m * de) + power) < 1e-12 * np.sum(m * np.abs(vx * ax + vy * ay))
+
+
 @pytest.mark.parametrize("corrected", [False, True])
 def test_pair_force_conserves_momentum_and_energy(corrected):
     b = jittered_block(momentum_correction=corrected)
@@ -59,13 +69,8 @@ def test_pair_force_conserves_momentum_and_energy(corrected):
         lxx = b.work[f.LXX]
         assert np.abs(lxx - 1.0).max() > 0.3  # the surface's L_i is far from I
     ax, ay, de = forces(b)
-    m, vx, vy = b.state[f.MASS], b.state[f.VX], b.state[f.VY]
-    scale = np.sum(m * np.hypot(ax, ay))
-    # Σ m a = 0 and Σ m (de/dt + v·a) = 0 to round-off: the pair terms are antisymmetric
-    assert abs(np.sum(m * ax)) < 1e-12 * scale
-    assert abs(np.sum(m * ay)) < 1e-12 * scale
-    power = np.sum(m * (vx * ax + vy * ay))
-    assert abs(np.sum(m * de) + power) < 1e-12 * np.sum(m * np.abs(vx * ax + vy * ay))
+    assert_pair_terms_conserve(b, ax, ay, de)
+    m = b.state[f.MASS]
     # angular momentum: not exact in either form (anisotropic σ, m_j/ρ² for V_j), but with the
     # corrected gradient Σ_j V_j (x_j − x_i) ⊗ L_i ∇_i W_ij = I makes the torque nearly vanish:
     # measured 1.1e-4 of Σ m |x| |a| corrected, 6.7e-3 default

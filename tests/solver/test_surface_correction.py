@@ -8,7 +8,12 @@ import numpy as np
 
 from solver import fields as f
 from solver.block import Block
-from tests.solver.test_momentum_correction import forces, jittered_block, jittered_lattice
+from tests.solver.test_momentum_correction import (
+    assert_pair_terms_conserve,
+    forces,
+    jittered_block,
+    jittered_lattice,
+)
 from tests.solver.test_physics_gradient import DX
 from tests.solver.test_verification_plate import oscillating_plate
 
@@ -45,12 +50,7 @@ def test_pair_force_with_surface_correction_conserves_momentum_and_energy():
     b = jittered_block(momentum_correction=True, surface_correction=True)
     assert (b.work[f.SC_ON] != 0.0).sum() > 30
     ax, ay, de = forces(b)
-    m, vx, vy = b.state[f.MASS], b.state[f.VX], b.state[f.VY]
-    scale = np.sum(m * np.hypot(ax, ay))
-    assert abs(np.sum(m * ax)) < 1e-12 * scale
-    assert abs(np.sum(m * ay)) < 1e-12 * scale
-    power = np.sum(m * (vx * ax + vy * ay))
-    assert abs(np.sum(m * de) + power) < 1e-12 * np.sum(m * np.abs(vx * ax + vy * ay))
+    assert_pair_terms_conserve(b, ax, ay, de)
     # and it is a different force from the linear correction's
     ax0, _, _ = forces(jittered_block(momentum_correction=True))
     assert np.abs(ax - ax0).max() > 1e-3 * np.abs(ax0).max()
