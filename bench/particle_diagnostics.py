@@ -17,26 +17,30 @@ Prints one JSON line per scene (means over the samples).
 
 import argparse
 import json
+import math
 
 import numpy as np
+from numba import njit
 
 from solver import fields as f
 from solver import load_scene
 from solver import material_params as mp
 from solver.driver import CuttingRun
+from solver.kernel import w
 
 MOVING_SHARE_OF_VC = 0.05
-
-
 FULL_KERNEL = 0.97
 
 
-def kernel_matrix(state, h):
-    """W_ij of every pair (dense: for draft-size scenes only), cubic spline, 2D."""
-    x, y = state[f.X], state[f.Y]
-    q = np.hypot(x[:, None] - x[None, :], y[:, None] - y[None, :]) / h
-    w = np.where(q < 1, 1 - 1.5 * q * q + 0.75 * q**3, np.where(q < 2, 0.25 * (2 - q) ** 3, 0.0))
-    return w * 10.0 / (7.0 * np.pi * h * h)
+@njit(cache=True)
+def kernel_matrix(x, y, h):
+    """W_ij (solver.kernel.w) of every pair, dense: for draft-size scenes only."""
+    n = x.size
+    out = np.empty((n, n))
+    for i in range(n):
+        for j in range(n):
+            out[i, j] = w(math.hypot(x[i] - x[j], y[i] - y[j]), h)
+    return out
 
 
 def measure(path: str, tier: str) -> dict:
@@ -50,11 +54,11 @@ def measure(path: str, tier: str) -> dict:
         if frac < 0.5:
             return
         s = run.state
-        w = kernel_matrix(s, run.h)
-        wv = w * (s[f.MASS] / s[f.RHO])[None, :]
+        wm = kernel_matrix(s[f.X], s[f.Y], run.h)
+        wv = wm * (s[f.MASS] / s[f.RHO])[None, :]
         shepard = wv.sum(axis=1)
         d = np.hypot(s[f.VX] - (wv @ s[f.VX]) / shepard, s[f.VY] - (wv @ s[f.VY]) / shepard)
-        drift = (s[f.RHO] - w @ s[f.MASS]) / rho0
+        drift = (s[f.RHO] - wm @ s[f.MASS]) / rho0
         free = s[f.FIXED] == 0.0
         moving = free & (np.hypot(s[f.VX], s[f.VY]) > MOVING_SHARE_OF_VC * vc)
         rest = free & ~moving

@@ -471,6 +471,11 @@ def options(h, dx, phys, thermal, damage_on, friction, d0, wave_speed, heat_dt) 
     o[st.O_HALF_PAIRS] = 1.0
     if phys.get("surface_correction", False):
         # the quadratic-MLS surface gradient (step.surface_gradient) runs in the full-list passes
+        # and its pair force is the dual of the corrected form only
+        if not correct:
+            raise ValueError(
+                "surface_correction needs momentum_correction and kernel_correction on"
+            )
         o[st.O_SURFACE_CORRECTION] = 1.0
         o[st.O_HALF_PAIRS] = 0.0
     return o

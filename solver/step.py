@@ -93,7 +93,7 @@ def gradient_pass(state, work, vl, vnn, nbr, nnb, nb_dwr, nb_w, opts, n_active=-
     h = opts[O_H]
     correct = opts[O_KERNEL_CORRECTION] != 0.0
     keep_l = opts[O_MOMENTUM_CORRECTION] != 0.0
-    surface = opts[O_SURFACE_CORRECTION] != 0.0 and keep_l  # its force needs the corrected form
+    surface = opts[O_SURFACE_CORRECTION] != 0.0  # (with keep_l: driver.options)
     inv_h = 1.0 / h
     sigma = sigma_2d(h)
     r2_max = 4.0 * h * h
@@ -370,7 +370,7 @@ def force_pass(state, work, temp, nbr, nnb, nb_dwr, nb_w, mat, opts, n_active=-1
     conduct = opts[O_THERMAL] == THERMAL_CONDUCTION
     k_th = mat[mp.CONDUCTIVITY]
     momentum_correct = opts[O_MOMENTUM_CORRECTION] != 0.0
-    surface = opts[O_SURFACE_CORRECTION] != 0.0 and momentum_correct
+    surface = opts[O_SURFACE_CORRECTION] != 0.0  # (with momentum_correct: driver.options)
     for i in prange(n):
         xi = state[f.X, i]
         yi = state[f.Y, i]
@@ -385,6 +385,7 @@ def force_pass(state, work, temp, nbr, nnb, nb_dwr, nb_w, mat, opts, n_active=-1
         lyy_i = work[f.LYY, i]
         ti = temp[i] if conduct else 0.0
         skip_held = state[f.FIXED, i] != 0.0 and not conduct
+        sc_i = surface and work[f.SC_ON, i] != 0.0
         ax = 0.0
         ay = 0.0
         de = 0.0
@@ -423,7 +424,6 @@ def force_pass(state, work, temp, nbr, nnb, nb_dwr, nb_w, mat, opts, n_active=-1
                     xs_x -= xsph_pair(eps_xsph, state[f.MASS, j], rho_mean, vdx, wij)
                     xs_y -= xsph_pair(eps_xsph, state[f.MASS, j], rho_mean, vdy, wij)
             mj = state[f.MASS, j]
-            sc_i = surface and work[f.SC_ON, i] != 0.0
             sc_j = surface and work[f.SC_ON, j] != 0.0
             bix = 0.0
             biy = 0.0

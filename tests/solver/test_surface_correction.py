@@ -5,6 +5,7 @@ oscillating plate within the 5 % of physics.md §8 (docs/validation.md, "Oscilla
 """
 
 import numpy as np
+import pytest
 
 from solver import fields as f
 from solver.block import Block
@@ -67,3 +68,9 @@ def test_oscillating_plate_within_5_percent_with_surface_correction():
     stored = (run["ke"] + run["w_el"]) / run["ke"][0] - 1.0
     assert stored.min() > -0.02 and stored.max() < 0.01  # measured −0.95 … 0.00 %
     assert np.isfinite(run["state"]).all()
+
+
+def test_surface_correction_without_the_corrected_force_is_refused():
+    mat, state, _ = jittered_lattice(6, 4, 1, 0.0)
+    with pytest.raises(ValueError, match="momentum_correction"):
+        Block(state, mat, DX, surface_correction=True)
