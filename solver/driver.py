@@ -26,6 +26,7 @@ from solver import neighbours
 from solver import step as st
 from solver import tool as tl
 from solver.errors import InstabilityError
+from solver.outputs.energy import stored_elastic_energy
 from solver.kernel import w
 from solver.neighbours import NeighbourSearch, cell_order, make_grid
 from solver.thermal import THERMAL_ADIABATIC, THERMAL_CONDUCTION, THERMAL_OFF
@@ -431,6 +432,10 @@ class CuttingRun:
                 "friction_work_j_per_m": self.ledger[ct.L_FRICTION],
                 "viscous_j_per_m": self.ledger[ct.L_VISCOUS],
                 "contact_j_per_m": self.ledger[ct.L_CONTACT],
+                "elastic_j_per_m": stored_elastic_energy(
+                    s[f.MASS], s[f.RHO], s[f.P], s[f.SXX], s[f.SYY], s[f.SXY], s[f.SZZ],
+                    self.mat[mp.BULK], self.mat[mp.SHEAR],
+                ),
             },
             "snapshots": snapshots,
         }

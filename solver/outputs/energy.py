@@ -12,11 +12,21 @@ nor as internal energy of the particles.
 
 balance error (%) = 100 · (W_tool − (ΔKE + ΔIE + dissipated)) / W_tool,
 None when W_tool is not positive (no cutting work to compare with). J/m ÷ 1000 → J/mm.
+
+The internal energy is split further with the elastic energy stored at the end,
+E_el = Σ_i (m_i/ρ_i) [p_i²/(2K) + S_i:S_i/(4G)] (linear isotropic elasticity, plane strain with
+S_zz; small-strain form, exact for the linear EOS to O(ρ/ρ0 − 1)): what is left,
+ΔIE − W_plastic − W_viscous − E_el ("unaccounted_internal"), is the work of the terms that
+change e but belong to no physical store — the artificial stress (Gray 2001's R_ij enters the
+pair energy equation with the force it adds) — plus any gap between the constitutive update's
+stress power and the pair energy equation. It is ~0 in a scene without artificial stress.
 """
 
 from __future__ import annotations
 
 import math
+
+import numpy as np
 
 
 def _finite(value) -> float | None:
@@ -25,6 +35,12 @@ def _finite(value) -> float | None:
     except (TypeError, ValueError):
         return None
     return v if math.isfinite(v) else None
+
+
+def stored_elastic_energy(mass, rho, p, sxx, syy, sxy, szz, bulk_pa, shear_pa) -> float:
+    """E_el = Σ (m/ρ) [p²/(2K) + (S_xx² + S_yy² + S_zz² + 2 S_xy²)/(4G)] (J per metre of width)."""
+    s_dot_s = sxx * sxx + syy * syy + szz * szz + 2.0 * sxy * sxy
+    return float(np.sum(mass / rho * (p * p / (2.0 * bulk_pa) + s_dot_s / (4.0 * shear_pa))))
 
 
 def energy_ledger(energy_j_per_m: dict) -> dict:
@@ -41,6 +57,11 @@ def energy_ledger(energy_j_per_m: dict) -> dict:
     def per_mm(v: float | None) -> float | None:
         return None if v is None else v / 1000.0
 
+    parts = [e.get(k) for k in ("plastic_work_j_per_m", "viscous_j_per_m", "elastic_j_per_m")]
+    unaccounted = None
+    if internal is not None and all(v is not None for v in parts):
+        unaccounted = internal - sum(parts)
+
     return {
         "tool_work_j_per_mm": per_mm(tool),
         "internal_j_per_mm": per_mm(internal),
@@ -51,4 +72,6 @@ def energy_ledger(energy_j_per_m: dict) -> dict:
         "viscous_j_per_mm": per_mm(e.get("viscous_j_per_m")),
         "friction_work_j_per_mm": per_mm(e.get("friction_work_j_per_m")),
         "contact_j_per_mm": per_mm(e.get("contact_j_per_m")),
+        "elastic_stored_j_per_mm": per_mm(e.get("elastic_j_per_m")),
+        "unaccounted_internal_j_per_mm": per_mm(unaccounted),
     }

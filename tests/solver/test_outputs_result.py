@@ -9,7 +9,7 @@ import pytest
 
 import solver
 from solver.outputs import build_result, write_outputs
-from solver.outputs.energy import energy_ledger
+from solver.outputs.energy import energy_ledger, stored_elastic_energy
 from solver.outputs.png import encode_png, render_particles
 from solver.outputs.vtk import polydata_legacy, polydata_xml
 
@@ -212,6 +212,30 @@ def test_energy_ledger_definition():
     assert e["dissipated_j_per_mm"] == pytest.approx(1e-3)
     assert e["tool_work_j_per_mm"] == pytest.approx(0.01)
     assert energy_ledger({})["balance_error_pct"] is None
+    assert energy_ledger({})["unaccounted_internal_j_per_mm"] is None
+    e = energy_ledger(
+        {
+            "internal_j_per_m": 8.0,
+            "plastic_work_j_per_m": 6.0,
+            "viscous_j_per_m": 1.0,
+            "elastic_j_per_m": 0.5,
+        }
+    )
+    assert e["elastic_stored_j_per_mm"] == pytest.approx(0.5e-3)
+    assert e["unaccounted_internal_j_per_mm"] == pytest.approx(0.5e-3)
+
+
+def test_stored_elastic_energy_by_hand():
+    """Two particles of 1e-8 m³ per metre: one under p = 100 MPa only, one in pure shear
+    S_xy = 50 MPa (S:S = 2 S_xy²); K = 70 GPa, G = 26 GPa."""
+    rho = np.array([2700.0, 2700.0])
+    mass = rho * 1e-8
+    zero = np.zeros(2)
+    e = stored_elastic_energy(
+        mass, rho, np.array([100e6, 0.0]), zero, zero, np.array([0.0, 50e6]), zero, 70e9, 26e9
+    )
+    by_hand = 1e-8 * (100e6**2 / (2 * 70e9)) + 1e-8 * (2 * 50e6**2 / (4 * 26e9))
+    assert e == pytest.approx(by_hand, rel=1e-12)
 
 
 def decode_png(data):

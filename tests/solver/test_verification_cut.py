@@ -72,3 +72,22 @@ def test_temperature_rises_in_the_adiabatic_chip(cut):
     t = result.to_dict()["temperatures"]
     assert t["max_chip_k"] is not None and 400.0 < t["max_chip_k"] < 1878.0
     assert math.isfinite(t["max_tool_contact_k"])
+
+
+def test_internal_energy_is_plastic_viscous_and_elastic_without_artificial_stress():
+    """With no artificial stress every term that changes e has a physical store: the internal
+    energy equals plastic work + viscous heating + the elastic energy left in the stress field
+    (outputs/energy.py), so the unaccounted part must vanish to the time integration's error.
+    (With the artificial stress on, this cut's unaccounted part is −3.4 % of the tool work:
+    the work of Gray 2001's R_ij, docs/validation.md.)"""
+    scene = solver.load_scene(
+        {
+            "cut": {"length_mm": 0.1, "speed_m_min": 600.0},
+            "resolution": {"particles_per_chip": 4},
+            "physics": {"artificial_stress": False},
+        }
+    )
+    e = solver.simulate(scene).to_dict()["energy"]
+    print(e)
+    assert e["elastic_stored_j_per_mm"] > 0.01 * e["tool_work_j_per_mm"]  # a loaded workpiece
+    assert abs(e["unaccounted_internal_j_per_mm"]) < 0.01 * e["tool_work_j_per_mm"]
