@@ -26,9 +26,9 @@ from solver import neighbours
 from solver import step as st
 from solver import tool as tl
 from solver.errors import InstabilityError
-from solver.outputs.energy import stored_elastic_energy
 from solver.kernel import w
 from solver.neighbours import NeighbourSearch, cell_order, make_grid
+from solver.outputs.energy import stored_elastic_energy
 from solver.thermal import THERMAL_ADIABATIC, THERMAL_CONDUCTION, THERMAL_OFF
 from solver.threads import CoreGauge
 from solver.timestep import heat_dt_limit, stable_dt, wave_speed_m_s
@@ -433,8 +433,15 @@ class CuttingRun:
                 "viscous_j_per_m": self.ledger[ct.L_VISCOUS],
                 "contact_j_per_m": self.ledger[ct.L_CONTACT],
                 "elastic_j_per_m": stored_elastic_energy(
-                    s[f.MASS], s[f.RHO], s[f.P], s[f.SXX], s[f.SYY], s[f.SXY], s[f.SZZ],
-                    self.mat[mp.BULK], self.mat[mp.SHEAR],
+                    s[f.MASS],
+                    s[f.RHO],
+                    s[f.P],
+                    s[f.SXX],
+                    s[f.SYY],
+                    s[f.SXY],
+                    s[f.SZZ],
+                    self.mat[mp.BULK],
+                    self.mat[mp.SHEAR],
                 ),
             },
             "snapshots": snapshots,
