@@ -52,6 +52,9 @@ const RESULTS = [
   ["temperatures", "max_tool_contact_k", "max tool-contact temperature", "K", 4],
   ["energy", "tool_work_j_per_mm", "tool work", "J/mm", 3],
   ["energy", "balance_error_pct", "energy balance error", "%", 3],
+  ["energy", "plastic_work_j_per_mm", "plastic work", "J/mm", 3],
+  ["energy", "elastic_stored_j_per_mm", "elastic energy stored", "J/mm", 3],
+  ["energy", "unaccounted_internal_j_per_mm", "internal energy from no physical term (artificial stress)", "J/mm", 3],
 ];
 
 function valueText(v, digits) {
