@@ -22,4 +22,6 @@ r = build_result(scene, run.state_dict(), run.geometry(), run.record()).to_dict(
 json.dump(r, open(out, "w"), default=str)
 e = r["energy"]
 share = 100 * e["unaccounted_internal_j_per_mm"] / e["tool_work_j_per_mm"]
-print(scene_path, eps, r["forces"]["fc_n"], r["chip"]["thickness_mm"], f"unaccounted {share:+.1f} %")
+print(
+    scene_path, eps, r["forces"]["fc_n"], r["chip"]["thickness_mm"], f"unaccounted {share:+.1f} %"
+)
