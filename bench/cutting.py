@@ -40,6 +40,7 @@ import solver
 from solver import chunk as ch
 from solver import step as st
 from solver import tool as tl
+from solver.artificial_stress import smoothed_artificial_stress
 from solver.constitutive import constitutive_pass
 from solver.density_reinit import reinitialise_density
 from solver.driver import PARALLEL_MIN_PARTICLES, CuttingRun
@@ -97,7 +98,15 @@ def profile_steps(run: CuttingRun, steps: int) -> dict[str, float]:
     half_skin = 0.5 * (r_list - 2.0 * o[st.O_H])
     moved = half_skin
     times = dict.fromkeys(
-        ["bin+gather", "gradient", "constitutive", "force", "motion+contact", "density_reinit"],
+        [
+            "bin+gather",
+            "gradient",
+            "constitutive",
+            "as_smoothing",
+            "force",
+            "motion+contact",
+            "density_reinit",
+        ],
         0.0,
     )
     half = o[st.O_HALF_PAIRS] != 0.0 and reinit == 0  # as chunk.run_chunk chooses
@@ -127,6 +136,11 @@ def profile_steps(run: CuttingRun, steps: int) -> dict[str, float]:
         gradient_pass(s, w, *ns.lists(), o)
         t2 = time.perf_counter()
         constitutive_pass(s, w, run.temp, run.dmg, run.mat, o, dt)
+        t2s = time.perf_counter()
+        if o[st.O_ART_STRESS] > 0.0 and o[st.O_AS_SMOOTH] != 0.0:
+            smoothed_artificial_stress(
+                s, w, side, ns.nbr, ns.nnb, ns.nb_w, o[st.O_H], o[st.O_ART_STRESS], half
+            )
         t3 = time.perf_counter()
         force_pass(s, w, run.temp, ns.nbr, ns.nnb, ns.nb_dwr, ns.nb_w, run.mat, o)
         t4 = time.perf_counter()
@@ -137,7 +151,7 @@ def profile_steps(run: CuttingRun, steps: int) -> dict[str, float]:
             reinitialise_density(s, w, ns.nbr, ns.nnb, o[st.O_H])
         t6 = time.perf_counter()
         for name, a, b in zip(
-            times, (t, t1, t2, t3, t4, t5), (t1, t2, t3, t4, t5, t6), strict=True
+            times, (t, t1, t2, t2s, t3, t4, t5), (t1, t2, t2s, t3, t4, t5, t6), strict=True
         ):
             times[name] += b - a
         run.tool[tl.T_CX] += run.tool[tl.T_VX] * dt  # the tool moves as in run_chunk

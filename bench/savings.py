@@ -42,6 +42,8 @@ SWITCHES = {
     "default": {},
     "thermal off": {"physics.thermal": "off"},
     "artificial stress off": {"physics.artificial_stress": False},
+    # not a saving: the cost of R from the kernel-smoothed stress (one more pass over the pairs)
+    "artificial stress smoothed": {"physics.artificial_stress_smoothing": True},
     "xsph off": {"physics.xsph": False},
     # only the A2024 card has failure constants D1..D5: damage is timed on it
     "A2024 card": {"material": "A2024T351-JC"},

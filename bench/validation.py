@@ -142,11 +142,33 @@ def run_name(case: str, tier: str, seed: int = 0) -> str:
     return f"{case}-{tier}" if seed == 0 else f"{case}-{tier}-seed{seed}"
 
 
-def case_scene(case: str, seed: int = 0) -> dict:
+def case_scene(case: str, seed: int = 0, overrides: dict | None = None) -> dict:
+    """The case's scene, seed k's lattice, and `overrides` ({"physics.x": value}, dotted
+    scene paths, for a run that tries a switch: `run --set`)."""
     scene = json.loads(json.dumps(CASES[case]["scene"]))
     if seed:
         scene.setdefault("resolution", {})["lattice_seed"] = seed
+    for path, value in (overrides or {}).items():
+        *parents, leaf = path.split(".")
+        node = scene
+        for key in parents:
+            node = node.setdefault(key, {})
+        node[leaf] = value
     return scene
+
+
+def parse_overrides(items: list[str]) -> dict:
+    """`KEY=VALUE` pairs, VALUE as JSON (true, 0.3, "off"), else as a string."""
+    out = {}
+    for item in items:
+        key, sep, text = item.partition("=")
+        if not sep or not key:
+            raise SystemExit(f"--set {item!r}: expected KEY=VALUE, e.g. physics.xsph=false")
+        try:
+            out[key] = json.loads(text)
+        except json.JSONDecodeError:
+            out[key] = text
+    return out
 
 
 def command(name: str, tier: str, out: Path) -> list[str]:
@@ -177,8 +199,9 @@ def finished(run_dir: Path) -> bool:
 
 
 def run(
-    cases: list[str], tier: str, out: Path, jobs: int, seeds: int = 1, skip_done: bool = False
-) -> None:
+    cases: list[str], tier: str, out: Path, jobs: int, seeds: int = 1, skip_done: bool = False,
+    overrides: dict | None = None,
+) -> None:  # fmt: skip
     out.mkdir(parents=True, exist_ok=True)
     pending = [(case, seed) for seed in range(seeds) for case in cases]
     if skip_done:
@@ -191,13 +214,14 @@ def run(
             run_dir = out / name
             run_dir.mkdir(parents=True, exist_ok=True)
             (out / f"{name}.scene.json").write_text(
-                json.dumps(case_scene(case, seed), indent=1) + "\n"
+                json.dumps(case_scene(case, seed, overrides), indent=1) + "\n"
             )
             argv = command(name, tier, out)
             meta = {
                 "case": case,
                 "tier": tier,
                 "seed": seed,
+                "overrides": overrides or {},
                 "command": " ".join(argv),
                 "machine": machine(),
                 "started_utc": dt.datetime.now(dt.UTC).isoformat(timespec="seconds"),
@@ -630,6 +654,10 @@ def main(argv: list[str] | None = None) -> int:
     pr.add_argument("--seeds", type=int, default=1, help="runs per case, lattice seeds 0..N−1")
     pr.add_argument("--skip-done", action="store_true", help="leave out runs already finished")
     pr.add_argument("--out", type=Path, default=DEFAULT_OUT)
+    pr.add_argument(
+        "--set", action="append", default=[], metavar="KEY=VALUE",
+        help="scene override for every run, e.g. physics.artificial_stress_smoothing=true",
+    )  # fmt: skip
     pt = sub.add_parser("table", help="tabulate finished runs")
     pt.add_argument("--out", type=Path, default=DEFAULT_OUT)
     pt.add_argument("--markdown", type=Path, default=None)
@@ -642,7 +670,8 @@ def main(argv: list[str] | None = None) -> int:
     if args.cmd == "run":
         if args.seeds < 1:
             raise SystemExit("--seeds must be at least 1")
-        run(expand(args.cases), args.tier, args.out, args.jobs, args.seeds, args.skip_done)
+        sets = parse_overrides(args.set)
+        run(expand(args.cases), args.tier, args.out, args.jobs, args.seeds, args.skip_done, sets)
         return 0
     runs = load_runs(args.out)
     text = markdown(runs)

@@ -4,11 +4,21 @@
 In the principal frame of σ (= −pI + S, tension positive), R'_aa = −ε σ'_aa/ρ² where
 σ'_aa > 0, else 0; R = Q R' Qᵀ. The momentum equation gains f_ij^n (R_i + R_j) with
 f_ij = W(r_ij)/W(Δp), n = 4, ε = 0.3, Δp the initial particle spacing.
+
+Smoothed (`physics.artificial_stress_smoothing`): R_i from the Shepard kernel average of the
+stress, σ̄_i = Σ_j V_j σ_j W_ij / Σ_j V_j W_ij (j = i included), instead of σ_i. R_i then does
+not follow the particle-scale oscillation of σ_i: with the particle's own stress a separating
+pair raises its tension and with it its repulsion, so the term does net work every
+oscillation cycle in a tensile region (docs/validation.md, "The artificial stress's work").
 """
 
 import math
 
-from numba import njit
+from numba import njit, prange
+
+from solver import fields as f
+from solver.fastmath import PAIR_FASTMATH
+from solver.kernel import w
 
 EPSILON = 0.3
 EXPONENT_N = 4
@@ -46,3 +56,83 @@ def artificial_stress(sig_xx, sig_yy, sig_xy, rho, epsilon):
     ryy = ss * r1 + cc * r2
     rxy = cs * (r1 - r2)
     return rxx, ryy, rxy
+
+
+@njit(cache=True, fastmath=PAIR_FASTMATH)
+def smoothed_stress_block(state, work, side_b, nbr, nnb, nb_w, w0, n, lo, hi, half):
+    """Σ_j V_j σ_j W_ij (rows RXX, RYY, RXY) and Σ_j V_j W_ij (row RHO_NEW) of the particles
+    lo ≤ i < hi, self term included; on the half list each pair adds to both particles, into
+    work (j < hi) or side_b (j ≥ hi), as step.gradient_half_block does."""
+    for i in range(lo, hi):
+        vi = state[f.MASS, i] / state[f.RHO, i]
+        pi = state[f.P, i]
+        sxi = state[f.SXX, i] - pi
+        syi = state[f.SYY, i] - pi
+        sxyi = state[f.SXY, i]
+        a = vi * w0
+        work[f.RXX, i] += a * sxi
+        work[f.RYY, i] += a * syi
+        work[f.RXY, i] += a * sxyi
+        work[f.RHO_NEW, i] += a
+        for k in range(nnb[i]):
+            j = nbr[i, k]
+            wij = nb_w[i, k]
+            b = state[f.MASS, j] / state[f.RHO, j] * wij
+            pj = state[f.P, j]
+            work[f.RXX, i] += b * (state[f.SXX, j] - pj)
+            work[f.RYY, i] += b * (state[f.SYY, j] - pj)
+            work[f.RXY, i] += b * state[f.SXY, j]
+            work[f.RHO_NEW, i] += b
+            if not half or j >= n:
+                continue
+            c = vi * wij
+            if j < hi:
+                work[f.RXX, j] += c * sxi
+                work[f.RYY, j] += c * syi
+                work[f.RXY, j] += c * sxyi
+                work[f.RHO_NEW, j] += c
+            else:
+                side_b[0, j] += c * sxi
+                side_b[1, j] += c * syi
+                side_b[2, j] += c * sxyi
+                side_b[3, j] += c
+
+
+@njit(cache=True, fastmath=False, parallel=True)
+def smoothed_artificial_stress(state, work, side, nbr, nnb, nb_w, h, epsilon, half, n_active=-1):
+    """R_i = R(σ̄_i) (module docstring) into work[RXX..RXY] for the particles i < n_active (all
+    when n_active < 0), after the constitutive pass; `nbr` the gradient pass's list of this
+    step (half or full, as `half` says), `side` the half-pair passes' rows (zero between
+    passes, left zero)."""
+    n = state.shape[1] if n_active < 0 else n_active
+    w0 = w(0.0, h)
+    for i in prange(n):
+        work[f.RXX, i] = 0.0
+        work[f.RYY, i] = 0.0
+        work[f.RXY, i] = 0.0
+        work[f.RHO_NEW, i] = 0.0
+    blocks = side.shape[0] if half else 1
+    if blocks == 1:
+        smoothed_stress_block(state, work, side[0], nbr, nnb, nb_w, w0, n, 0, n, half)
+    else:
+        for b in prange(blocks):
+            smoothed_stress_block(
+                state, work, side[b], nbr, nnb, nb_w, w0, n, b * n // blocks,
+                (b + 1) * n // blocks, half,
+            )  # fmt: skip
+    for i in prange(n):
+        if blocks > 1:
+            for b in range(blocks - 1):  # the last block writes nothing beyond itself
+                work[f.RXX, i] += side[b, 0, i]
+                work[f.RYY, i] += side[b, 1, i]
+                work[f.RXY, i] += side[b, 2, i]
+                work[f.RHO_NEW, i] += side[b, 3, i]
+                for q in range(4):
+                    side[b, q, i] = 0.0
+        d = work[f.RHO_NEW, i]
+        rxx, ryy, rxy = artificial_stress(
+            work[f.RXX, i] / d, work[f.RYY, i] / d, work[f.RXY, i] / d, state[f.RHO, i], epsilon
+        )
+        work[f.RXX, i] = rxx
+        work[f.RYY, i] = ryy
+        work[f.RXY, i] = rxy

@@ -23,6 +23,7 @@ from solver.timestep import heat_dt_limit, stable_dt, wave_speed_m_s
 
 DEFAULT_PHYSICS = {
     "artificial_stress": False,
+    "artificial_stress_smoothing": False,
     "xsph": False,
     "density_reinit_interval": 0,
     "kernel_correction": True,

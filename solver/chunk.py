@@ -17,6 +17,7 @@ from numba import njit
 from solver import contact as ct
 from solver import step as st
 from solver import tool as tl
+from solver.artificial_stress import smoothed_artificial_stress
 from solver.constitutive import constitutive_pass
 from solver.density_reinit import reinitialise_density
 from solver.neighbours import bin_particles, gather_neighbours, list_radius
@@ -76,6 +77,7 @@ def run_chunk(
     half_skin = 0.5 * (r_list - 2.0 * h)
     reinit = int(opts[st.O_REINIT])
     half = opts[st.O_HALF_PAIRS] != 0.0 and reinit == 0  # the re-initialisation needs the full list
+    smooth_as = opts[st.O_ART_STRESS] > 0.0 and opts[st.O_AS_SMOOTH] != 0.0
     s = 0
     moved = half_skin  # max displacement bound since the list was built: rebuild first
     while clock[C_T] < t_stop:
@@ -100,6 +102,10 @@ def run_chunk(
         else:
             st.gradient_pass(state, work, vl, vnn, nbr, nnb, nb_dwr, nb_w, opts, n_active)
         w_plastic = constitutive_pass(state, work, temp, dmg, mat, opts, dt, n_active)
+        if smooth_as:
+            smoothed_artificial_stress(
+                state, work, side, nbr, nnb, nb_w, h, opts[st.O_ART_STRESS], half, n_active
+            )
         if half:
             st.force_pass_half(state, work, side, temp, nbr, nnb, nb_dwr, nb_w, mat, opts, n_active)
         else:

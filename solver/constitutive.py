@@ -31,7 +31,9 @@ def constitutive_pass(state, work, temp, dmg, mat, opts, dt, n_active=-1):
     thermal = opts[st.O_THERMAL]
     cache_yield = thermal != THERMAL_CONDUCTION  # conduction changes T every step
     damage_on = opts[st.O_DAMAGE] != 0.0
-    eps_as = opts[st.O_ART_STRESS]
+    # R of the particle's own stress; with the smoothing on, artificial_stress.py sets R after
+    # this pass from the smoothed stress instead
+    eps_as = opts[st.O_ART_STRESS] if opts[st.O_AS_SMOOTH] == 0.0 else 0.0
     plastic_work = 0.0
     for i in prange(n):
         gxx = work[f.GXX, i]

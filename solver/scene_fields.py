@@ -91,6 +91,9 @@ FIELDS: dict[str, Field] = {
     "physics.thermal": Field("choice", "adiabatic", choices=("adiabatic", "conduction", "off")),
     "physics.damage": Field("bool", False),
     "physics.artificial_stress": Field("bool", True),
+    # R from the kernel-smoothed stress (artificial_stress.py): off by default until the
+    # validation record is re-run with it; docs/validation.md, "The artificial stress's work"
+    "physics.artificial_stress_smoothing": Field("bool", False),
     "physics.xsph": Field("bool", True),
     # 0 (off) by default: every periodic re-initialisation measured made the A2024 cutting
     # force fall with cutting speed through the step count (−24 / −30 / −53 % at 800 / 400 /

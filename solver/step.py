@@ -70,7 +70,8 @@ O_CONTACT = 17  # 1 = a tool is present
 O_MOMENTUM_CORRECTION = 18  # 1 = corrected-gradient momentum and energy equations (force_pass)
 O_HALF_PAIRS = 19  # 1 = the half-pair passes (below), each pair once (driver.options: on)
 O_SURFACE_CORRECTION = 20  # 1 = quadratic MLS gradient at free-surface particles
-O_SIZE = 21
+O_AS_SMOOTH = 21  # 1 = R from the kernel-smoothed stress (artificial_stress.py)
+O_SIZE = 22
 
 # Correction-matrix eigenvalue below which a particle counts as free surface (interior ≈ 1,
 # a flat free surface ≈ 0.5), and the floor the matrix is lifted to before inversion.
