@@ -9,7 +9,9 @@ Smoothed (`physics.artificial_stress_smoothing`): R_i from the Shepard kernel av
 stress, σ̄_i = Σ_j V_j σ_j W_ij / Σ_j V_j W_ij (j = i included), instead of σ_i. R_i then does
 not follow the particle-scale oscillation of σ_i: with the particle's own stress a separating
 pair raises its tension and with it its repulsion, so the term does net work every
-oscillation cycle in a tensile region (docs/validation.md, "The artificial stress's work").
+oscillation cycle in a tensile region (docs/validation.md, "the artificial stress does work").
+A failed particle (damage D ≥ 1) gets the R of its neighbourhood's stress too, where its own
+stress (no tension) would give none.
 """
 
 import math

@@ -91,8 +91,10 @@ FIELDS: dict[str, Field] = {
     "physics.thermal": Field("choice", "adiabatic", choices=("adiabatic", "conduction", "off")),
     "physics.damage": Field("bool", False),
     "physics.artificial_stress": Field("bool", True),
-    # R from the kernel-smoothed stress (artificial_stress.py): off by default until the
-    # validation record is re-run with it; docs/validation.md, "The artificial stress's work"
+    # R from the kernel-smoothed stress (artificial_stress.py): it removes the artificial
+    # stress's spurious work (Ti6Al4V fine tier: −25 % of the tool's work → small) but every
+    # validation figure would move; off by default until the record is re-run with it
+    # (docs/validation.md, "the artificial stress does work, and R from the kernel-smoothed stress")
     "physics.artificial_stress_smoothing": Field("bool", False),
     "physics.xsph": Field("bool", True),
     # 0 (off) by default: every periodic re-initialisation measured made the A2024 cutting
