@@ -45,7 +45,8 @@ RXX = 10  # Gray 2001 artificial stress tensor R (Pa·m³/kg² units of σ/ρ²)
 RYY = 11
 RXY = 12
 VISC_DE = 13  # viscous part of de/dt, W/kg (for the energy ledger)
-RHO_NEW = 14  # scratch for the MLS density re-initialisation
+# scratch: the MLS re-initialisation's new ρ; the smoothed artificial stress's Σ_j V_j W_ij
+RHO_NEW = 14
 SIG_XX = 15  # σ/ρ² of the current state (σ = −pI + S), set by the constitutive pass
 SIG_YY = 16
 SIG_XY = 17
