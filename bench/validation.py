@@ -145,16 +145,12 @@ def run_name(case: str, tier: str, seed: int = 0) -> str:
 def case_scene(case: str, seed: int = 0, overrides: dict | None = None) -> dict:
     """The case's scene, seed k's lattice, and `overrides` ({"physics.x": value}, dotted
     scene paths, for a run that tries a switch: `run --set`)."""
-    scene = json.loads(json.dumps(CASES[case]["scene"]))
+    from solver import apply_parameters  # (an unknown path is the scene's SceneError)
+
+    parameters = dict(overrides or {})
     if seed:
-        scene.setdefault("resolution", {})["lattice_seed"] = seed
-    for path, value in (overrides or {}).items():
-        *parents, leaf = path.split(".")
-        node = scene
-        for key in parents:
-            node = node.setdefault(key, {})
-        node[leaf] = value
-    return scene
+        parameters["resolution.lattice_seed"] = seed
+    return apply_parameters(CASES[case]["scene"], parameters)
 
 
 def parse_overrides(items: list[str]) -> dict:

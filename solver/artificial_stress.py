@@ -114,7 +114,10 @@ def smoothed_artificial_stress(state, work, side, nbr, nnb, nb_w, h, epsilon, ha
         work[f.RXY, i] = 0.0
         work[f.RHO_NEW, i] = 0.0
     blocks = side.shape[0] if half else 1
-    if blocks == 1:
+    if not half:  # the full list: each particle sums its own neighbours, no scatter
+        for i in prange(n):
+            smoothed_stress_block(state, work, side[0], nbr, nnb, nb_w, w0, n, i, i + 1, False)
+    elif blocks == 1:
         smoothed_stress_block(state, work, side[0], nbr, nnb, nb_w, w0, n, 0, n, half)
     else:
         for b in prange(blocks):

@@ -60,6 +60,7 @@ import numpy as np
 from solver import fields as f
 from solver import material_params as mp
 from solver.block import Block
+from solver.outputs.energy import stored_elastic_energy
 from solver.timestep import wave_speed_m_s
 from solver.workpiece import rectangle
 from tests.solver.test_physics_gradient import elastic_material
@@ -100,10 +101,12 @@ def oscillating_plate(per_thickness, **physics) -> dict:
     m = state[f.MASS]
 
     def energies():
-        s_s = state[f.SXX] ** 2 + state[f.SYY] ** 2 + 2 * state[f.SXY] ** 2 + state[f.SZZ] ** 2
-        w_el = m / state[f.RHO] * (s_s / (4 * mat[mp.SHEAR]) + state[f.P] ** 2 / (2 * mat[mp.BULK]))
+        w_el = stored_elastic_energy(
+            m, state[f.RHO], state[f.P], state[f.SXX], state[f.SYY], state[f.SXY], state[f.SZZ],
+            mat[mp.BULK], mat[mp.SHEAR],
+        )  # fmt: skip
         ke = 0.5 * m * (state[f.VX] ** 2 + state[f.VY] ** 2)
-        return ke.sum(), (m * state[f.E_INT]).sum(), w_el.sum()
+        return ke.sum(), (m * state[f.E_INT]).sum(), w_el
 
     times, disp, energy = [0.0], [0.0], [energies()]
     y0 = state[f.Y, tip].mean()
