@@ -40,8 +40,18 @@ def test_gauge_gives_up_a_thread_to_a_busy_process():
 
 def test_gauge_counts_this_process_as_its_own():
     """Busy in this process only (one core for 0.5 s): its CPU time is not the others' load,
-    which would read ≈ 1 core if it were counted."""
+    which would rise by ≈ 1 core if it were counted. The others' load is first read over an
+    idle 0.5 s (other jobs on the machine are then part of the baseline); where they leave no
+    core free for the busy loop the difference cannot show, and the test says so."""
     gauge = CoreGauge(2, cores=2)
+    time.sleep(0.5)
+    idle = gauge._read()
+    baseline = gauge.others_busy_cores(idle)
+    if baseline is None:
+        pytest.skip("no /proc/stat: the machine's busy time cannot be read")
+    if baseline > gauge.cores - 1.0:  # no core left for the busy loop below
+        pytest.skip(f"other processes keep {baseline:.2f} of {gauge.cores} cores busy")
+    gauge._last = idle
     t0 = time.monotonic()
     while time.monotonic() - t0 < 0.5:
         pass
@@ -49,8 +59,10 @@ def test_gauge_counts_this_process_as_its_own():
     own = now[2] - gauge._last[2]
     assert own > 0.3  # the busy loop above, as this process's CPU time
     others = gauge.others_busy_cores(now)
-    assert others is not None and others < threads.BUSY_CORE_SHARE
-    assert gauge.threads_now() == 2
+    assert others is not None and others < baseline + threads.BUSY_CORE_SHARE
+    gauge._last = idle
+    if baseline < threads.BUSY_CORE_SHARE:  # an idle machine: both cores free for the cut
+        assert gauge.threads_now() == 2
 
 
 def test_gauge_keeps_the_wanted_threads_without_proc_stat(monkeypatch):
