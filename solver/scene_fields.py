@@ -91,11 +91,12 @@ FIELDS: dict[str, Field] = {
     "physics.thermal": Field("choice", "adiabatic", choices=("adiabatic", "conduction", "off")),
     "physics.damage": Field("bool", False),
     "physics.artificial_stress": Field("bool", True),
-    # R from the kernel-smoothed stress (artificial_stress.py): it removes the artificial
-    # stress's spurious work (Ti6Al4V fine tier: −25 % of the tool's work → small) but every
-    # validation figure would move; off by default until the record is re-run with it
-    # (docs/validation.md, "the artificial stress does work, and R from the kernel-smoothed stress")
-    "physics.artificial_stress_smoothing": Field("bool", False),
+    # R from the kernel-smoothed stress (artificial_stress.py), on by default since session 10:
+    # with R from each particle's own stress the term does spurious work (Ti6Al4V fine tier:
+    # −24…−27 % of the tool's work, A2024 200 m/min standard −26 %), smoothed 1–4 % at every
+    # tier, the tensile instability still held (docs/validation.md, "the artificial stress
+    # does work, and R from the kernel-smoothed stress"); false gives Gray 2001's own-stress R
+    "physics.artificial_stress_smoothing": Field("bool", True),
     "physics.xsph": Field("bool", True),
     # 0 (off) by default: every periodic re-initialisation measured made the A2024 cutting
     # force fall with cutting speed through the step count (−24 / −30 / −53 % at 800 / 400 /

@@ -27,7 +27,7 @@ def test_defaults_of_physics_md():
         "thermal": "adiabatic",
         "damage": False,
         "artificial_stress": True,
-        "artificial_stress_smoothing": False,
+        "artificial_stress_smoothing": True,
         "xsph": True,
         "density_reinit_interval": 0,
         "kernel_correction": True,
