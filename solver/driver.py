@@ -469,6 +469,7 @@ def options(h, dx, phys, thermal, damage_on, friction, d0, wave_speed, heat_dt) 
     o[st.O_DAMAGE] = 1.0 if damage_on else 0.0
     o[st.O_CONTACT_STIFFNESS] = phys["contact_stiffness"]
     o[st.O_FRICTION] = friction
+    o[st.O_FRICTION_PREDICTED] = 1.0 if phys.get("friction_predicted_slip", False) else 0.0
     o[st.O_CONTACT_D0] = d0
     o[st.O_WAVE_SPEED] = wave_speed
     o[st.O_W_DX] = w(dx, h)

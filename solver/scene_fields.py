@@ -97,6 +97,11 @@ FIELDS: dict[str, Field] = {
     # tier, the tensile instability still held (docs/validation.md, "the artificial stress
     # does work, and R from the kernel-smoothed stress"); false gives Gray 2001's own-stress R
     "physics.artificial_stress_smoothing": Field("bool", True),
+    # friction's v_t from the slip this step would end with (contact.py), on by default since
+    # session 10: with the start-of-step v_t friction was not monotone in μ (Ti6Al4V ppc 4,
+    # 120 m/min: F_t 25 / 49 / 36 N/mm at μ 0 / 0.3 / 1) and grew with cutting speed as
+    # ρ dx v_t/Δt (docs/validation.md, "Friction at low sliding speed"); false: as printed
+    "physics.friction_predicted_slip": Field("bool", True),
     "physics.xsph": Field("bool", True),
     # 0 (off) by default: every periodic re-initialisation measured made the A2024 cutting
     # force fall with cutting speed through the step count (−24 / −30 / −53 % at 800 / 400 /

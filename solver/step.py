@@ -71,7 +71,10 @@ O_MOMENTUM_CORRECTION = 18  # 1 = corrected-gradient momentum and energy equatio
 O_HALF_PAIRS = 19  # 1 = the half-pair passes (below), each pair once (driver.options: on)
 O_SURFACE_CORRECTION = 20  # 1 = quadratic MLS gradient at free-surface particles
 O_AS_SMOOTH = 21  # 1 = R from the kernel-smoothed stress (artificial_stress.py)
-O_SIZE = 22
+O_FRICTION_PREDICTED = (
+    22  # 1 = friction on the slip predicted with this step's other forces (contact.py)
+)
+O_SIZE = 23
 
 # Correction-matrix eigenvalue below which a particle counts as free surface (interior ≈ 1,
 # a flat free surface ≈ 0.5), and the floor the matrix is lifted to before inversion.
@@ -749,6 +752,7 @@ def motion_pass(state, work, temp, opts, tool, penetration, mat, dt, n_active=-1
     d0 = opts[O_CONTACT_D0]
     stiffness = opts[O_CONTACT_STIFFNESS]
     mu = opts[O_FRICTION]
+    predicted = opts[O_FRICTION_PREDICTED] != 0.0
     v_max = 0.0
     u_max = 0.0
     viscous_work = 0.0
@@ -775,6 +779,9 @@ def motion_pass(state, work, temp, opts, tool, penetration, mat, dt, n_active=-1
                     d0,
                     stiffness,
                     mu,
+                    predicted,
+                    ax,
+                    ay,
                 )
                 if d < d0:
                     if -d > penetration[i]:

@@ -105,3 +105,66 @@ def test_cutting_force_signs_on_the_rake_face():
     assert -fx > 0.0  # F_c on the tool
     # no contact beyond d0
     assert contact_force(x - 2 * D0, y, 0.0, 0.0, M, t, DT, D0, 1.0, 0.3)[:2] == (0.0, 0.0)
+
+
+def predicted_contact(v_particle, a_pair, mu=0.4):
+    """contact_force with the predicted slip, on the inclined rake face, shallow (the Coulomb
+    bound binds); returns (tangential force, slip at the end of the step, friction power, F_n,
+    tangent d_r)."""
+    t = make()
+    c = np.array([t[tl.T_CX], t[tl.T_CY]])
+    n_r, d_r = unit(180.0 - RAKE), unit(90.0 - RAKE)
+    d = D0 - 1e-9
+    x, y = c + R * n_r + 30e-6 * d_r + d * n_r
+    fx, fy, q, _, _ = contact_force(x, y, *v_particle, M, t, DT, D0, 1.0, mu, True, *a_pair)
+    force = np.array([fx, fy])
+    f_tang = force - (force @ n_r) * n_r
+    v_end = np.asarray(v_particle) + DT * (np.asarray(a_pair) + force / M)
+    slip_end = (v_end - np.array([-SPEED, 0.0])) @ d_r
+    return f_tang @ d_r, slip_end, q, M / DT**2 * (D0 - d), d_r
+
+
+def test_predicted_slip_sticks_a_particle_the_pair_forces_drag():
+    """A particle at rest on the face (no slip at the start of the step) that its neighbours
+    pull along the face: with the start-of-step slip it would get no friction at all; with the
+    predicted slip the friction takes the whole pull and the particle ends the step stuck,
+    as long as the pull is below μF_n; a larger pull slides it against exactly μF_n."""
+    rest = np.array([-SPEED, 0.0])  # moving with the tool: no relative motion
+    d_r = unit(90.0 - RAKE)
+    fn = M / DT**2 * (D0 - (D0 - 1e-9))
+    small = 0.5 * 0.4 * fn / M * d_r  # pull per mass, half the Coulomb bound
+    f_t, slip_end, q, _, _ = predicted_contact(rest, small)
+    assert f_t == pytest.approx(-0.5 * 0.4 * fn, rel=1e-9)  # takes the whole pull
+    assert abs(slip_end) < 1e-9 * np.linalg.norm(small) * DT  # stuck at the end of the step
+    assert q == pytest.approx(0.0, abs=1e-12 * fn)  # no slip: no friction heat
+    large = 3.0 * 0.4 * fn / M * d_r
+    f_t, slip_end, q, _, _ = predicted_contact(rest, large)
+    assert f_t == pytest.approx(-0.4 * fn, rel=1e-9)  # Coulomb
+    assert slip_end == pytest.approx(DT * 2.0 * 0.4 * fn / M, rel=1e-9)  # slides on
+    # heat: μF_n times the mean slip over the step (0 at the start, slip_end at the end)
+    assert q == pytest.approx(0.4 * fn * 0.5 * slip_end, rel=1e-9)
+    # the start-of-step rule, as printed, gives this particle no friction whatever the pull
+    t = make()
+    c = np.array([t[tl.T_CX], t[tl.T_CY]])
+    n_r = unit(180.0 - RAKE)
+    x, y = c + R * n_r + 30e-6 * d_r + (D0 - 1e-9) * n_r
+    fx, fy, *_ = contact_force(x, y, *rest, M, t, DT, D0, 1.0, 0.4, False, *large)
+    assert np.array([fx, fy]) @ d_r == pytest.approx(0.0, abs=1e-9 * fn)
+
+
+def test_predicted_slip_opposes_the_slip_the_step_produces():
+    """A particle sliding down the face at the start whose pair forces reverse it within the
+    step: the start-of-step rule pushes it along its new motion (friction up the face, the
+    direction it now moves); the predicted slip opposes the motion the step ends with."""
+    d_r = unit(90.0 - RAKE)
+    v0 = np.array([-SPEED, 0.0]) - 0.1 * d_r  # sliding down the face at 0.1 m/s
+    pull = (0.2 + 0.1) / DT * d_r * 3.0  # enough to end the step sliding up without friction
+    f_t, slip_end, q, fn, _ = predicted_contact(v0, pull, mu=0.01)
+    assert f_t < 0.0  # against the upward slip the step produces
+    assert slip_end > 0.0
+    t = make()
+    c = np.array([t[tl.T_CX], t[tl.T_CY]])
+    n_r = unit(180.0 - RAKE)
+    x, y = c + R * n_r + 30e-6 * d_r + (D0 - 1e-9) * n_r
+    fx, fy, *_ = contact_force(x, y, *v0, M, t, DT, D0, 1.0, 0.01, False, *pull)
+    assert np.array([fx, fy]) @ d_r > 0.0  # the printed rule: along the motion it ends with

@@ -28,6 +28,7 @@ def test_defaults_of_physics_md():
         "damage": False,
         "artificial_stress": True,
         "artificial_stress_smoothing": True,
+        "friction_predicted_slip": True,
         "xsph": True,
         "density_reinit_interval": 0,
         "kernel_correction": True,
