@@ -42,8 +42,9 @@ SWITCHES = {
     "default": {},
     "thermal off": {"physics.thermal": "off"},
     "artificial stress off": {"physics.artificial_stress": False},
-    # not a saving: the cost of R from the kernel-smoothed stress (one more pass over the pairs)
-    "artificial stress smoothed": {"physics.artificial_stress_smoothing": True},
+    # R from each particle's own stress (Gray 2001, the default until session 10): the saving
+    # of the smoothing pass (one pass over the pairs) that the default now spends
+    "artificial stress unsmoothed": {"physics.artificial_stress_smoothing": False},
     "xsph off": {"physics.xsph": False},
     # only the A2024 card has failure constants D1..D5: damage is timed on it
     "A2024 card": {"material": "A2024T351-JC"},
