@@ -12,9 +12,19 @@ run also scatters (a cut is weakly chaotic): over lattices jittered by 1e-3 dx
 1.1–4.4 % at standard and 0.3–0.7 % at fine (docs/accuracy.md, "Run-to-run scatter"); the
 basis says so. Since 2026-12-19 the draft and standard figures also compare a Ti6Al4V rake
 series with its fine-tier runs, which differ more than the A2024 convergence runs did.
+All of them were measured with the defaults before session 10 (R of the artificial stress from
+each particle's own stress, friction on the start-of-step slip); with the current defaults
+(smoothed R, predicted slip) they are not re-measured yet, and each basis says so
+(docs/accuracy.md).
 """
 
 from __future__ import annotations
+
+# appended to every tier's basis until the tiers are re-measured with the current defaults
+NOT_REMEASURED = (
+    "; measured with the physics defaults before 2026-12-20 (own-stress artificial stress, "
+    "start-of-step friction), not yet re-measured with the current ones"
+)
 
 # tier -> (expected |F_c error| %, where the figure comes from)
 TIER_EXPECTED_ERROR: dict[str, tuple[float | None, str]] = {
@@ -49,4 +59,6 @@ def tier_accuracy(tier: str) -> dict:
     value, basis = TIER_EXPECTED_ERROR.get(
         tier, (None, "custom resolution: no tier figure (run kerf convergence on the scene)")
     )
+    if value is not None:
+        basis += NOT_REMEASURED
     return {"tier": tier, "expected_fc_error_pct": value, "basis": basis}
