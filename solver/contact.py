@@ -19,7 +19,8 @@ m|v_t|/Δt (a stress ρ dx v_t/Δt, proportional to the sliding speed and to 1/�
 μ|F_n|, and a v_t reversed by the pair forces within the step gets friction along its motion
 (docs/validation.md, "Friction at low sliding speed"). Friction heat on the predicted slip: the
 friction force times the mean of the start and end slip along t̂ (the work the force does on
-the relative motion over the step, as for ΔKE = F·(v0 + v1)/2 Δt).
+the relative motion over the step, as for ΔKE = F·(v0 + v1)/2 Δt); it is negative in a step
+that reverses the slip, where the force does net work on the particle (the ledger keeps it).
 """
 
 import math

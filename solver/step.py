@@ -71,9 +71,7 @@ O_MOMENTUM_CORRECTION = 18  # 1 = corrected-gradient momentum and energy equatio
 O_HALF_PAIRS = 19  # 1 = the half-pair passes (below), each pair once (driver.options: on)
 O_SURFACE_CORRECTION = 20  # 1 = quadratic MLS gradient at free-surface particles
 O_AS_SMOOTH = 21  # 1 = R from the kernel-smoothed stress (artificial_stress.py)
-O_FRICTION_PREDICTED = (
-    22  # 1 = friction on the slip predicted with this step's other forces (contact.py)
-)
+O_FRICTION_PREDICTED = 22  # 1 = friction on the predicted slip v_rel + Δt a (contact.py)
 O_SIZE = 23
 
 # Correction-matrix eigenvalue below which a particle counts as free surface (interior ≈ 1,
