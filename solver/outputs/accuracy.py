@@ -25,6 +25,13 @@ NOT_REMEASURED = (
     "; measured with the physics defaults before 2026-12-20 (own-stress artificial stress, "
     "start-of-step friction), not yet re-measured with the current ones"
 )
+# what the current defaults gave so far (docs/validation.md, session 10): one fine seed per rake
+CURRENT_DEFAULTS_CHECK = {
+    "draft": " (current defaults, Ti6Al4V rake 0 / 15°, draft means vs one fine seed: "
+    "+16.6 / −7.0 %)",
+    "standard": " (current defaults, Ti6Al4V rake 0 / 15°, standard means vs one fine seed: "
+    "+12.8 / +0.9 %)",
+}
 
 # tier -> (expected |F_c error| %, where the figure comes from)
 TIER_EXPECTED_ERROR: dict[str, tuple[float | None, str]] = {
@@ -60,5 +67,5 @@ def tier_accuracy(tier: str) -> dict:
         tier, (None, "custom resolution: no tier figure (run kerf convergence on the scene)")
     )
     if value is not None:
-        basis += NOT_REMEASURED
+        basis += NOT_REMEASURED + CURRENT_DEFAULTS_CHECK.get(tier, "")
     return {"tier": tier, "expected_fc_error_pct": value, "basis": basis}
