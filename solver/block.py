@@ -24,6 +24,8 @@ from solver.timestep import heat_dt_limit, stable_dt, wave_speed_m_s
 DEFAULT_PHYSICS = {
     "artificial_stress": False,
     "artificial_stress_smoothing": False,
+    # as the cutting default (scene_fields.py); a Block has no friction (μ = 0) to apply it to
+    "friction_predicted_slip": True,
     "xsph": False,
     "density_reinit_interval": 0,
     "kernel_correction": True,

@@ -49,15 +49,14 @@ def contact_force(x, y, vx, vy, m, tool, dt, d0, stiffness, mu, predicted=False,
     rvx = vx - tool[tl.T_VX]
     rvy = vy - tool[tl.T_VY]
     vn = rvx * nx + rvy * ny
+    # the slip friction acts on: the predicted one, or the start-of-step one as printed
+    wx, wy, wn = rvx, rvy, vn
     if predicted:
         wx = rvx + dt * ax
         wy = rvy + dt * ay
         wn = wx * nx + wy * ny
-        tx = wx - wn * nx
-        ty = wy - wn * ny
-    else:
-        tx = rvx - vn * nx
-        ty = rvy - vn * ny
+    tx = wx - wn * nx
+    ty = wy - wn * ny
     vt = math.sqrt(tx * tx + ty * ty)
     ftx = 0.0
     fty = 0.0

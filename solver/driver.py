@@ -462,14 +462,14 @@ def options(h, dx, phys, thermal, damage_on, friction, d0, wave_speed, heat_dt) 
     o[st.O_AV_ALPHA] = phys["artificial_viscosity_alpha"]
     o[st.O_AV_BETA] = phys["artificial_viscosity_beta"]
     o[st.O_ART_STRESS] = 0.3 if phys["artificial_stress"] else 0.0
-    o[st.O_AS_SMOOTH] = 1.0 if phys.get("artificial_stress_smoothing", False) else 0.0
+    o[st.O_AS_SMOOTH] = 1.0 if phys["artificial_stress_smoothing"] else 0.0
     o[st.O_XSPH] = 0.5 if phys["xsph"] else 0.0
     o[st.O_KERNEL_CORRECTION] = 1.0 if phys["kernel_correction"] else 0.0
     o[st.O_THERMAL] = thermal
     o[st.O_DAMAGE] = 1.0 if damage_on else 0.0
     o[st.O_CONTACT_STIFFNESS] = phys["contact_stiffness"]
     o[st.O_FRICTION] = friction
-    o[st.O_FRICTION_PREDICTED] = 1.0 if phys.get("friction_predicted_slip", False) else 0.0
+    o[st.O_FRICTION_PREDICTED] = 1.0 if phys["friction_predicted_slip"] else 0.0
     o[st.O_CONTACT_D0] = d0
     o[st.O_WAVE_SPEED] = wave_speed
     o[st.O_W_DX] = w(dx, h)

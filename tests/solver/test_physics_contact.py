@@ -107,16 +107,21 @@ def test_cutting_force_signs_on_the_rake_face():
     assert contact_force(x - 2 * D0, y, 0.0, 0.0, M, t, DT, D0, 1.0, 0.3)[:2] == (0.0, 0.0)
 
 
-def predicted_contact(v_particle, a_pair, mu=0.4):
-    """contact_force with the predicted slip, on the inclined rake face, shallow (the Coulomb
-    bound binds); returns (tangential force, slip at the end of the step, friction power, F_n,
-    tangent d_r)."""
+def on_the_face(v_particle, a_pair, mu, predicted):
+    """contact_force on the inclined rake face, shallow (the Coulomb bound binds)."""
     t = make()
     c = np.array([t[tl.T_CX], t[tl.T_CY]])
     n_r, d_r = unit(180.0 - RAKE), unit(90.0 - RAKE)
+    x, y = c + R * n_r + 30e-6 * d_r + (D0 - 1e-9) * n_r
+    return contact_force(x, y, *v_particle, M, t, DT, D0, 1.0, mu, predicted, *a_pair)
+
+
+def predicted_contact(v_particle, a_pair, mu=0.4):
+    """on_the_face with the predicted slip; returns (tangential force, slip at the end of the
+    step, friction power, F_n, tangent d_r)."""
+    n_r, d_r = unit(180.0 - RAKE), unit(90.0 - RAKE)
     d = D0 - 1e-9
-    x, y = c + R * n_r + 30e-6 * d_r + d * n_r
-    fx, fy, q, _, _ = contact_force(x, y, *v_particle, M, t, DT, D0, 1.0, mu, True, *a_pair)
+    fx, fy, q, _, _ = on_the_face(v_particle, a_pair, mu, True)
     force = np.array([fx, fy])
     f_tang = force - (force @ n_r) * n_r
     v_end = np.asarray(v_particle) + DT * (np.asarray(a_pair) + force / M)
@@ -144,11 +149,7 @@ def test_predicted_slip_sticks_a_particle_the_pair_forces_drag():
     # heat: μF_n times the mean slip over the step (0 at the start, slip_end at the end)
     assert q == pytest.approx(0.4 * fn * 0.5 * slip_end, rel=1e-9)
     # the start-of-step rule, as printed, gives this particle no friction whatever the pull
-    t = make()
-    c = np.array([t[tl.T_CX], t[tl.T_CY]])
-    n_r = unit(180.0 - RAKE)
-    x, y = c + R * n_r + 30e-6 * d_r + (D0 - 1e-9) * n_r
-    fx, fy, *_ = contact_force(x, y, *rest, M, t, DT, D0, 1.0, 0.4, False, *large)
+    fx, fy, *_ = on_the_face(rest, large, 0.4, False)
     assert np.array([fx, fy]) @ d_r == pytest.approx(0.0, abs=1e-9 * fn)
 
 
@@ -162,9 +163,5 @@ def test_predicted_slip_opposes_the_slip_the_step_produces():
     f_t, slip_end, q, fn, _ = predicted_contact(v0, pull, mu=0.01)
     assert f_t < 0.0  # against the upward slip the step produces
     assert slip_end > 0.0
-    t = make()
-    c = np.array([t[tl.T_CX], t[tl.T_CY]])
-    n_r = unit(180.0 - RAKE)
-    x, y = c + R * n_r + 30e-6 * d_r + (D0 - 1e-9) * n_r
-    fx, fy, *_ = contact_force(x, y, *v0, M, t, DT, D0, 1.0, 0.01, False, *pull)
+    fx, fy, *_ = on_the_face(v0, pull, 0.01, False)
     assert np.array([fx, fy]) @ d_r > 0.0  # the printed rule: along the motion it ends with
