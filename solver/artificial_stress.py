@@ -72,19 +72,21 @@ def smoothed_stress_block(state, work, side_b, nbr, nnb, nb_w, w0, n, lo, hi, ha
         syi = state[f.SYY, i] - pi
         sxyi = state[f.SXY, i]
         a = vi * w0
-        work[f.RXX, i] += a * sxi
-        work[f.RYY, i] += a * syi
-        work[f.RXY, i] += a * sxyi
-        work[f.RHO_NEW, i] += a
+        # i's sums in registers (what the pairs j < i of this block added, then its own row),
+        # stored once after the row, as gradient_half_block does
+        sum_xx = work[f.RXX, i] + a * sxi
+        sum_yy = work[f.RYY, i] + a * syi
+        sum_xy = work[f.RXY, i] + a * sxyi
+        sum_v = work[f.RHO_NEW, i] + a
         for k in range(nnb[i]):
             j = nbr[i, k]
             wij = nb_w[i, k]
             b = state[f.MASS, j] / state[f.RHO, j] * wij
             pj = state[f.P, j]
-            work[f.RXX, i] += b * (state[f.SXX, j] - pj)
-            work[f.RYY, i] += b * (state[f.SYY, j] - pj)
-            work[f.RXY, i] += b * state[f.SXY, j]
-            work[f.RHO_NEW, i] += b
+            sum_xx += b * (state[f.SXX, j] - pj)
+            sum_yy += b * (state[f.SYY, j] - pj)
+            sum_xy += b * state[f.SXY, j]
+            sum_v += b
             if not half or j >= n:
                 continue
             c = vi * wij
@@ -98,6 +100,10 @@ def smoothed_stress_block(state, work, side_b, nbr, nnb, nb_w, w0, n, lo, hi, ha
                 side_b[1, j] += c * syi
                 side_b[2, j] += c * sxyi
                 side_b[3, j] += c
+        work[f.RXX, i] = sum_xx
+        work[f.RYY, i] = sum_yy
+        work[f.RXY, i] = sum_xy
+        work[f.RHO_NEW, i] = sum_v
 
 
 @njit(cache=True, fastmath=False, parallel=True)
