@@ -49,9 +49,14 @@ def test_geometry_is_the_rounded_wedge():
         assert s == pytest.approx(1e-6, rel=1e-9) and (nx, ny) == pytest.approx(tuple(u), abs=1e-12)
 
 
+# 1 nm inside the contact distance: shallow, so the penalty force is small enough for the
+# Coulomb bound to bind
+FACE_DISTANCE = D0 - 1e-9
+
+
 def check_contact(point, normal, v_particle, slip):
     t = make()
-    d = D0 - 1e-9  # shallow: the penalty force is small enough for the Coulomb bound to bind
+    d = FACE_DISTANCE
     x, y = point + d * normal
     fx, fy, q, p_n, depth = contact_force(x, y, *v_particle, M, t, DT, D0, 1.0, 0.4)
     assert depth == pytest.approx(d, rel=1e-9)
@@ -108,11 +113,11 @@ def test_cutting_force_signs_on_the_rake_face():
 
 
 def on_the_face(v_particle, a_pair, mu, predicted):
-    """contact_force on the inclined rake face, shallow (the Coulomb bound binds)."""
+    """contact_force on the inclined rake face at FACE_DISTANCE."""
     t = make()
     c = np.array([t[tl.T_CX], t[tl.T_CY]])
     n_r, d_r = unit(180.0 - RAKE), unit(90.0 - RAKE)
-    x, y = c + R * n_r + 30e-6 * d_r + (D0 - 1e-9) * n_r
+    x, y = c + R * n_r + 30e-6 * d_r + FACE_DISTANCE * n_r
     return contact_force(x, y, *v_particle, M, t, DT, D0, 1.0, mu, predicted, *a_pair)
 
 
@@ -120,13 +125,12 @@ def predicted_contact(v_particle, a_pair, mu=0.4):
     """on_the_face with the predicted slip; returns (tangential force, slip at the end of the
     step, friction power, F_n, tangent d_r)."""
     n_r, d_r = unit(180.0 - RAKE), unit(90.0 - RAKE)
-    d = D0 - 1e-9
     fx, fy, q, _, _ = on_the_face(v_particle, a_pair, mu, True)
     force = np.array([fx, fy])
     f_tang = force - (force @ n_r) * n_r
     v_end = np.asarray(v_particle) + DT * (np.asarray(a_pair) + force / M)
     slip_end = (v_end - np.array([-SPEED, 0.0])) @ d_r
-    return f_tang @ d_r, slip_end, q, M / DT**2 * (D0 - d), d_r
+    return f_tang @ d_r, slip_end, q, M / DT**2 * (D0 - FACE_DISTANCE), d_r
 
 
 def test_predicted_slip_sticks_a_particle_the_pair_forces_drag():
@@ -136,7 +140,7 @@ def test_predicted_slip_sticks_a_particle_the_pair_forces_drag():
     as long as the pull is below μF_n; a larger pull slides it against exactly μF_n."""
     rest = np.array([-SPEED, 0.0])  # moving with the tool: no relative motion
     d_r = unit(90.0 - RAKE)
-    fn = M / DT**2 * (D0 - (D0 - 1e-9))
+    fn = M / DT**2 * (D0 - FACE_DISTANCE)
     small = 0.5 * 0.4 * fn / M * d_r  # pull per mass, half the Coulomb bound
     f_t, slip_end, q, _, _ = predicted_contact(rest, small)
     assert f_t == pytest.approx(-0.5 * 0.4 * fn, rel=1e-9)  # takes the whole pull
