@@ -11,6 +11,11 @@ import sys
 from pathlib import Path
 
 
+def _eroded(o: dict) -> str:
+    n = o.get("particles_eroded")
+    return f" ({n} eroded)" if n else ""
+
+
 def _f(v, spec):
     return "—" if v is None else format(v, spec)
 
@@ -56,7 +61,7 @@ def stability(paths: list[str]) -> str:
             rows.append(
                 f"| {o['name']} | {probes} | **{o['outcome']}** "
                 f"| {_f(o['energy_error_pct'], '+.2f')} | {dt} | {_f(o['steps'], 'd')} "
-                f"| {_f(o['particles'], 'd')} | {_f(o['wall_s'], '.1f')} "
+                f"| {_f(o['particles'], 'd')}{_eroded(o)} | {_f(o['wall_s'], '.1f')} "
                 f"| {_f(o['fc_n_per_mm'], '.1f')} | {o.get('reason') or ''} |"
             )
     return "\n".join(rows)

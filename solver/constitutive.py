@@ -1,7 +1,7 @@
 """The per-particle constitutive update of one step (physics.md §2, §3), in this order:
 continuity dρ/dt = −ρ tr(∇v); Jaumann rate (jaumann.py); J2 radial return on the card's flow
 stress (plasticity.py, flow_stress.py); plastic heating (thermal.py); JC damage (damage.py,
-D ≥ 1: no deviatoric stress, no tension); then the pressure of the new density (eos.py) and
+D ≥ 1: no deviatoric stress, no tension, ρ ≥ ρ0); then the pressure of the new density (eos.py) and
 the Gray 2001 artificial stress R of the new stress (artificial_stress.py, only when on).
 """
 
@@ -26,6 +26,7 @@ def constitutive_pass(state, work, temp, dmg, mat, opts, dt, n_active=-1):
     of width (Σ m σ_y Δε_p / ρ)."""
     n = state.shape[1] if n_active < 0 else n_active
     g_pa = mat[mp.SHEAR]
+    rho0 = mat[mp.RHO0]
     cp = mat[mp.CP]
     t_room = mat[mp.T_ROOM]
     thermal = opts[st.O_THERMAL]
@@ -39,6 +40,12 @@ def constitutive_pass(state, work, temp, dmg, mat, opts, dt, n_active=-1):
         gxx = work[f.GXX, i]
         gyy = work[f.GYY, i]
         rho = state[f.RHO, i] * (1.0 - dt * (gxx + gyy))
+        failed = damage_on and dmg[i] >= 1.0
+        if failed and rho < rho0:
+            # failed material carries no tension (§3): pulled apart, it opens a crack between
+            # particles, its own volume m/ρ does not grow (else ρ → 0 in free debris and the
+            # 1/ρ² of the pair terms amplifies any collision into an energy blow-up)
+            rho = rho0
         state[f.RHO, i] = rho
         sxx = state[f.SXX, i]
         syy = state[f.SYY, i]
@@ -51,7 +58,6 @@ def constitutive_pass(state, work, temp, dmg, mat, opts, dt, n_active=-1):
         sxy += dt * dsxy
         szz = state[f.SZZ, i] + dt * dszz
         temperature = temp[i] if thermal != THERMAL_OFF else t_room
-        failed = damage_on and dmg[i] >= 1.0
         d_eps = 0.0
         sigma_y = 0.0
         if failed:

@@ -4,7 +4,8 @@ The path is one short function (`simulate`); the set-up helpers below it build t
 The time loop runs in ~100 compiled chunks (`chunk.run_chunk`, ≈ 1 % of the cut each); between
 chunks the driver checks the state (NaN/Inf, Δt collapse, penetration, lost particles —
 `InstabilityError` with a diagnosis), reorders particles by cell, samples the force series and
-calls `progress`. `compile_s` (the zero-step first call, which compiles or loads the cache) is
+calls `progress`. With damage on, a fragment that fracture has detached is removed when it
+leaves the box (erosion, `CuttingRun._erode_detached`) instead of stopping the run. `compile_s` (the zero-step first call, which compiles or loads the cache) is
 kept apart from `wall_s`, so particle-updates per second exclude compilation.
 """
 
@@ -71,6 +72,19 @@ PARALLEL_MIN_PARTICLES = 4000
 # fragment would be a rigid obstacle for the chip behind it.
 REST_SPEED_FRACTION = 1e-3
 REST_TEMPERATURE_K = 1.0
+
+# Erosion of detached fragments (`physics.damage` on only). Failed material (D ≥ 1) carries no
+# tension (physics.md §3): it bonds to nothing, so fracture can cut material off the
+# workpiece. Bonds are the pairs closer than the kernel support 2h between two particles that
+# have not failed; a fragment is a connected set of bonded particles that holds no held
+# (`fixed`) particle — loose failed particles are fragments of one. A fragment that reaches
+# the edge of the box — at least 0.25 L behind the tool's start, or 1.5 cut lengths above the
+# workpiece — can no longer act on the cut: it is removed whole, its kinetic, internal and
+# stored elastic energy booked as `eroded` in the ledger, its particles counted in
+# `health.particles_eroded`. Anything else that leaves the box (any particle without damage,
+# or one still bonded to the held base) stops the run with the `particles_lost` diagnosis, as
+# before. The machined surface is taken over the bonded material only (state "bonded",
+# solver/outputs/roughness.py).
 THERMAL_MODES = {
     "off": THERMAL_OFF,
     "adiabatic": THERMAL_ADIABATIC,
@@ -170,7 +184,12 @@ class CuttingRun:
         self.freeze_on = bool(phys["freeze"])
         self.chunk_travel_m = travel / CHUNKS  # tool travel between two freezing decisions
         self.n_active = n
+        self.n_initial = n
         self.particle_updates = 0
+        self.particle_steps = 0  # particles present × steps (frozen or not)
+        self.particles_eroded = 0
+        self.eroded = {"kinetic": 0.0, "internal": 0.0, "elastic": 0.0}
+        self.eroded_max_penetration = 0.0
         self.freeze_distance = (
             SHEAR_ZONE_MARGIN_H_UC * self.h_uc + si["edge_radius_m"] + 2.0 * self.h
             + self.chunk_travel_m
@@ -231,6 +250,7 @@ class CuttingRun:
         if n_done == 0:
             return
         self.particle_updates += n_done * self.n_active
+        self.particle_steps += n_done * self.state.shape[1]
         t, fc, ft, dt = (b[:n_done] for b in self.buffers)
         self.dt_min = min(self.dt_min, float(dt.min()))
         self.dt_max = max(self.dt_max, float(dt.max()))
@@ -253,7 +273,7 @@ class CuttingRun:
             bad |= ~np.isfinite(self.temp)
         if bad.any():
             self._fail("nan", "non-finite value in the particle state", int(np.argmax(bad)))
-        if why == ch.LOST:
+        if why == ch.LOST and not self._erode_detached():
             out = self._outside_grid()
             self._fail("particles_lost", "a particle left the simulation box", out)
         if why == ch.NEIGHBOUR_OVERFLOW and not self.ns.grow():
@@ -277,13 +297,79 @@ class CuttingRun:
                 deepest,
             )
 
-    def _outside_grid(self) -> int | None:
+    def _outside_mask(self) -> np.ndarray:
         g = self.ns.grid
         s = self.state
         x_hi = g[0] + g[2] * g[3]
         y_hi = g[1] + g[2] * g[4]
-        out = ~((s[f.X] >= g[0]) & (s[f.X] < x_hi) & (s[f.Y] >= g[1]) & (s[f.Y] < y_hi))
+        return ~((s[f.X] >= g[0]) & (s[f.X] < x_hi) & (s[f.Y] >= g[1]) & (s[f.Y] < y_hi))
+
+    def _outside_grid(self) -> int | None:
+        out = self._outside_mask()
         return int(np.argmax(out)) if out.any() else None
+
+    def fragments(self) -> tuple[np.ndarray, np.ndarray]:
+        """(label, anchored): the connected components of the bonds (pairs closer than 2h, the
+        kernel support, of two particles with D < 1; module note on erosion), one label per
+        particle, and per label whether the component holds a fixed particle. An unanchored
+        component is a detached fragment."""
+        from scipy.sparse import coo_matrix
+        from scipy.sparse.csgraph import connected_components
+        from scipy.spatial import cKDTree
+
+        s = self.state
+        n = s.shape[1]
+        pairs = cKDTree(np.column_stack((s[f.X], s[f.Y]))).query_pairs(
+            2.0 * self.h, output_type="ndarray"
+        )
+        if self.damage_on:
+            intact = self.dmg < 1.0
+            pairs = pairs[intact[pairs[:, 0]] & intact[pairs[:, 1]]]
+        links = coo_matrix((np.ones(len(pairs)), (pairs[:, 0], pairs[:, 1])), shape=(n, n))
+        _, label = connected_components(links, directed=False)
+        anchored = np.zeros(label.max() + 1, dtype=bool)
+        anchored[label[s[f.FIXED] != 0.0]] = True
+        return label, anchored
+
+    def _erode_detached(self) -> bool:
+        """Remove the fragments that left the box, whole (module note on erosion); False,
+        removing nothing, when damage is off or a particle outside the box is still linked to
+        the held base. Called when the loop stopped before a step (chunk.LOST): the state is
+        consistent, and the next chunk call rebuilds the lists."""
+        if not self.damage_on:
+            return False
+        outside = self._outside_mask()
+        if not outside.any():
+            return False
+        label, anchored = self.fragments()
+        if anchored[label[outside]].any():
+            return False
+        remove = np.isin(label, np.unique(label[outside]))
+        s = self.state
+        m = s[f.MASS, remove]
+        speed2 = s[f.VX, remove] ** 2 + s[f.VY, remove] ** 2
+        self.eroded["kinetic"] += float(0.5 * np.sum(m * speed2))
+        self.eroded["internal"] += float(np.sum(m * s[f.E_INT, remove]))
+        self.eroded["elastic"] += stored_elastic_energy(
+            m, s[f.RHO, remove], s[f.P, remove], s[f.SXX, remove], s[f.SYY, remove],
+            s[f.SXY, remove], s[f.SZZ, remove], self.mat[mp.BULK], self.mat[mp.SHEAR],
+        )  # fmt: skip
+        self.eroded_max_penetration = max(
+            self.eroded_max_penetration, float(self.penetration[remove].max())
+        )
+        self.particles_eroded += int(np.count_nonzero(remove))
+        keep = ~remove
+        self.state = np.ascontiguousarray(s[:, keep])
+        self.work = np.ascontiguousarray(self.work[:, keep])
+        self.penetration = np.ascontiguousarray(self.penetration[keep])
+        if self.thermal != THERMAL_OFF:
+            self.temp = np.ascontiguousarray(self.temp[keep])
+        self.dmg = np.ascontiguousarray(self.dmg[keep])
+        n = self.state.shape[1]
+        self.ns.resize(n)
+        self.side = st.half_side_buffer(self.gauge.wanted, n)
+        self._reorder()
+        return True
 
     def _fail(self, check: str, message: str, particle: int | None) -> None:
         where = {"particle": particle, "x_mm": None, "y_mm": None}
@@ -373,6 +459,8 @@ class CuttingRun:
             out["temperature_k"] = self.temp.copy()
         if self.damage_on:
             out["damage"] = self.dmg.copy()
+            label, anchored = self.fragments()
+            out["bonded"] = anchored[label]  # bonded to the held base (erosion note)
         return out
 
     def geometry(self) -> dict:
@@ -402,7 +490,6 @@ class CuttingRun:
         snapshots["von_mises"] = (s[f.X].copy(), s[f.Y].copy(), sig_vm)
         if self.thermal != THERMAL_OFF:
             snapshots["temperature"] = (s[f.X].copy(), s[f.Y].copy(), self.temp.copy())
-        n = s.shape[1]
         steps = int(self.clock[ch.C_STEP])
         return {
             "time_s": series[:, 0],
@@ -415,11 +502,13 @@ class CuttingRun:
             "threads": self.gauge.wanted,
             "threads_reduced_readings": self.gauge.reduced_readings,
             "compile_s": self.compile_s,
-            "particles": n,
+            "particles": self.n_initial,
+            "particles_eroded": self.particles_eroded,
             "particle_updates": self.particle_updates,
+            "particle_steps": self.particle_steps,
             "pu_per_s": self.particle_updates / self.wall_s if self.wall_s > 0 else None,
             "nan_count": int((~np.isfinite(s)).any(axis=0).sum()),
-            "max_penetration_m": float(self.penetration.max()),
+            "max_penetration_m": max(float(self.penetration.max()), self.eroded_max_penetration),
             "particles_lost": 0,
             "max_tool_contact_temperature_k": self.max_contact_temp
             if math.isfinite(self.max_contact_temp)
@@ -432,6 +521,10 @@ class CuttingRun:
                 "friction_work_j_per_m": self.ledger[ct.L_FRICTION],
                 "viscous_j_per_m": self.ledger[ct.L_VISCOUS],
                 "contact_j_per_m": self.ledger[ct.L_CONTACT],
+                # what the removed fragments carried when they left (erosion)
+                "eroded_kinetic_j_per_m": self.eroded["kinetic"],
+                "eroded_internal_j_per_m": self.eroded["internal"],
+                "eroded_elastic_j_per_m": self.eroded["elastic"],
                 "elastic_j_per_m": stored_elastic_energy(
                     s[f.MASS],
                     s[f.RHO],

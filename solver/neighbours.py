@@ -202,6 +202,13 @@ class NeighbourSearch:
         self._allocate(self.vl.shape[0], min(int(1.5 * self.width) + 1, self.collapse_width))
         return True
 
+    def resize(self, n_particles: int) -> None:
+        """Arrays for `n_particles` (after erosion removed some), the list width kept. The
+        next step rebuilds the lists."""
+        self.cell_particles = np.zeros(n_particles, dtype=np.int64)
+        self.particle_cell = np.zeros(n_particles, dtype=np.int64)
+        self._allocate(n_particles, self.width)
+
     def lists(self) -> tuple:
         """(vl, vnn, nbr, nnb, nb_dwr, nb_w), in the order chunk.run_chunk takes them."""
         return self.vl, self.vnn, self.nbr, self.nnb, self.nb_dwr, self.nb_w

@@ -77,6 +77,7 @@ class StabilityOutcome:
     dt_max_s: float | None = None
     wall_s: float | None = None
     particles: int | None = None
+    particles_eroded: int | None = None  # removed with detached fragments (damage on)
     steps: int | None = None
     fc_n_per_mm: float | None = None
     ft_n_per_mm: float | None = None
@@ -152,6 +153,7 @@ def classify(
         dt_max_s=health.get("dt_max_s"),
         wall_s=health.get("wall_s"),
         particles=health.get("particles"),
+        particles_eroded=health.get("particles_eroded"),
         steps=health.get("steps"),
         fc_n_per_mm=forces.get("fc_n_per_mm"),
         ft_n_per_mm=forces.get("ft_n_per_mm"),

@@ -57,7 +57,7 @@ def _updates(record: dict, particles: int, steps: int) -> float:
 
 def _frozen_pct(record: dict, particles: int, steps: int) -> float:
     """Share of the particle-steps skipped because the particle was frozen, %."""
-    total = particles * steps
+    total = record.get("particle_steps") or particles * steps  # fewer after erosion
     return 100.0 * (1.0 - _updates(record, particles, steps) / total) if total > 0 else 0.0
 
 
@@ -82,6 +82,8 @@ def _health(state: dict, record: dict) -> dict:
         "nan_count": nan_count,
         "max_penetration_um": _num(record.get("max_penetration_m"), 1e6),
         "particles_lost": int(record.get("particles_lost") or 0),
+        # removed with their detached fragment (damage on; driver.py "Erosion")
+        "particles_eroded": int(record.get("particles_eroded") or 0),
     }
 
 

@@ -9,7 +9,9 @@ height is the top envelope: the top face (centre + dx/2) of the highest particle
 a free-surface particle by construction. (The state's `free_surface` flag is not used: it also
 marks the bottom and any interior particle with a thin support, and the highest *flagged*
 particle of a bin can lie deep below the surface.) An undisturbed lattice whose top cells end
-at the cut line lies exactly on the nominal line.
+at the cut line lies exactly on the nominal line. With damage on, only the material still
+bonded to the held base counts (`state["bonded"]`, solver/driver.py "Erosion"): failed
+(D ≥ 1) particles carry no tension and lie loose on the surface, like detached fragments.
 
 ISO 4287 with a least-squares mean line z_m(x) = a + b x over the evaluation length:
 Ra = mean |z − z_m|, Rq = sqrt(mean (z − z_m)²), and Rz = mean over five equal sampling
@@ -49,6 +51,8 @@ def surface_profile(
     if hi - lo < 4 * dx:  # a very short cut: keep what there is
         lo, hi = tip + 0.5 * dx, start
     base = (y0 <= geometry["cut_line_y_m"] + 1e-12) & ~chip & np.isfinite(x) & np.isfinite(y)
+    if "bonded" in state:  # damage on: loose failed particles and fragments are not surface
+        base &= np.asarray(state["bonded"], dtype=bool)
     base &= (x >= lo) & (x < hi)
     if hi <= lo or not base.any():
         return np.empty(0), np.empty(0)

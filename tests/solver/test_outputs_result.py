@@ -225,6 +225,29 @@ def test_energy_ledger_definition():
     assert e["unaccounted_internal_j_per_mm"] == pytest.approx(0.5e-3)
 
 
+def test_energy_carried_off_by_eroded_fragments_closes_the_balance():
+    """The 10 J/m of tool work: 6 internal in the particles left, 1 dissipated, 3 in fragments
+    removed (1 kinetic, 2 internal of which 0.5 elastic); plastic 6 + viscous 1 + elastic
+    0.5 + 0.5 = the 8 internal: balance 0, nothing unaccounted."""
+    e = energy_ledger(
+        {
+            "tool_work_j_per_m": 10.0,
+            "internal_j_per_m": 6.0,
+            "kinetic_j_per_m": 0.0,
+            "friction_work_j_per_m": 1.0,
+            "eroded_kinetic_j_per_m": 1.0,
+            "eroded_internal_j_per_m": 2.0,
+            "eroded_elastic_j_per_m": 0.5,
+            "plastic_work_j_per_m": 6.0,
+            "viscous_j_per_m": 1.0,
+            "elastic_j_per_m": 0.5,
+        }
+    )
+    assert e["eroded_j_per_mm"] == pytest.approx(3e-3)
+    assert e["balance_error_pct"] == pytest.approx(0.0, abs=1e-12)
+    assert e["unaccounted_internal_j_per_mm"] == pytest.approx(0.0, abs=1e-15)
+
+
 def test_stored_elastic_energy_by_hand():
     """Two particles of 1e-8 m³ per metre: one under p = 100 MPa only, one in pure shear
     S_xy = 50 MPa (S:S = 2 S_xy²); K = 70 GPa, G = 26 GPa."""

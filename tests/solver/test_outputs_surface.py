@@ -146,3 +146,27 @@ def test_envelope_ignores_deep_free_surface_flags():
         state, geometry, np.zeros(state["x_m"].size, bool), 30e-6, {"outlier_rule_um": 0.5}
     )
     assert np.allclose(profile["y_um"], 0.0) and surface["ra_um"] == pytest.approx(0.0, abs=1e-9)
+
+
+def test_loose_particles_lying_on_the_surface_are_not_surface():
+    """With damage, particles not bonded to the held base (failed, or in a detached fragment)
+    lying on a flat machined surface leave it flat; counted as surface they would not."""
+    state, geometry = machined_state(amplitude=0.0)
+    dx = geometry["dx_m"]
+    top = np.flatnonzero(state["y_m"] > state["y_m"].max() - 1e-9)[::7]
+    n = state["x_m"].size
+    # debris from the machined layer: one particle resting on every 7th top particle
+    for key in ("x_m", "x0_m"):
+        state[key] = np.concatenate([state[key], state["x_m"][top]])
+    state["y_m"] = np.concatenate([state["y_m"], state["y_m"][top] + dx])
+    state["y0_m"] = np.concatenate([state["y0_m"], state["y0_m"][top]])
+    for key in ("fixed", "free_surface"):
+        state[key] = np.concatenate([state[key], np.zeros(top.size, bool)])
+    opts = {"outlier_rule_um": 0.5}
+    chip = np.zeros(state["x_m"].size, bool)
+    counted, _ = surface_metrics(state, geometry, chip, 30e-6, opts)
+    assert counted["ra_um"] > 1.0
+    state["bonded"] = np.arange(state["x_m"].size) < n
+    surface, profile = surface_metrics(state, geometry, chip, 30e-6, opts)
+    assert surface["ra_um"] == pytest.approx(0.0, abs=1e-9)
+    assert np.allclose(profile["y_um"], 0.0)

@@ -30,6 +30,7 @@ const HEALTH = [
   ["nan_count", "NaN/Inf count", "", (v) => String(v)],
   ["max_penetration_um", "max tool penetration", "µm", (v) => sig(v, 3)],
   ["particles_lost", "particles lost", "", (v) => String(v)],
+  ["particles_eroded", "particles eroded (detached fragments removed)", "", (v) => String(v)],
 ];
 
 const RESULTS = [
@@ -54,6 +55,7 @@ const RESULTS = [
   ["energy", "balance_error_pct", "energy balance error", "%", 3],
   ["energy", "plastic_work_j_per_mm", "plastic work", "J/mm", 3],
   ["energy", "elastic_stored_j_per_mm", "elastic energy stored", "J/mm", 3],
+  ["energy", "eroded_j_per_mm", "energy carried off by eroded fragments", "J/mm", 3],
   ["energy", "unaccounted_internal_j_per_mm", "internal energy from no physical term (artificial stress)", "J/mm", 3],
 ];
 
