@@ -89,6 +89,9 @@ FIELDS: dict[str, Field] = {
         "the lattice seed must lie in 0..2147483647 (0 = the lattice as built)",
     ),
     "physics.thermal": Field("choice", "adiabatic", choices=("adiabatic", "conduction", "off")),
+    # off by default: with physics.md §3's rule (D ≥ 1: no deviatoric stress, no tension) an
+    # A2024 cut runs to the end and segments, but its F_c is ~0.4–0.6 of the cut without
+    # damage and of the measurement (docs/stability.md and docs/validation.md, session 12)
     "physics.damage": Field("bool", False),
     "physics.artificial_stress": Field("bool", True),
     # R from the kernel-smoothed stress (artificial_stress.py), on by default since session 10:
