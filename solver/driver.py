@@ -27,6 +27,7 @@ from solver import neighbours
 from solver import step as st
 from solver import tool as tl
 from solver.errors import InstabilityError
+from solver.fragments import bonded_components
 from solver.kernel import w
 from solver.neighbours import NeighbourSearch, cell_order, make_grid
 from solver.outputs.energy import stored_elastic_energy
@@ -313,20 +314,9 @@ class CuttingRun:
         kernel support, of two particles with D < 1; module note on erosion), one label per
         particle, and per label whether the component holds a fixed particle. An unanchored
         component is a detached fragment."""
-        from scipy.sparse import coo_matrix
-        from scipy.sparse.csgraph import connected_components
-        from scipy.spatial import cKDTree
-
         s = self.state
-        n = s.shape[1]
-        pairs = cKDTree(np.column_stack((s[f.X], s[f.Y]))).query_pairs(
-            2.0 * self.h, output_type="ndarray"
-        )
-        if self.damage_on:
-            intact = self.dmg < 1.0
-            pairs = pairs[intact[pairs[:, 0]] & intact[pairs[:, 1]]]
-        links = coo_matrix((np.ones(len(pairs)), (pairs[:, 0], pairs[:, 1])), shape=(n, n))
-        _, label = connected_components(links, directed=False)
+        intact = self.dmg < 1.0 if self.damage_on else np.ones(s.shape[1], dtype=bool)
+        label = bonded_components(s[f.X], s[f.Y], intact, 2.0 * self.h)
         anchored = np.zeros(label.max() + 1, dtype=bool)
         anchored[label[s[f.FIXED] != 0.0]] = True
         return label, anchored

@@ -127,7 +127,7 @@ def build_result(scene, state: dict, geometry: dict, record: dict) -> RunResult:
         profile=profile,
         snapshots=snapshots,
         vtk=vtk,
-        extra={"accuracy": tier_accuracy(scene.tier)},
+        extra={"accuracy": tier_accuracy(scene.tier, bool(scene.data["physics"]["damage"]))},
     )
 
 

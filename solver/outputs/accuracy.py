@@ -15,7 +15,7 @@ extrapolate (observed order 0.67) lies 9 % below the finest run — each basis s
 single run also scatters (a cut is weakly chaotic): over lattices jittered by 1e-3 dx
 (`resolution.lattice_seed`) F_c's standard deviation was 2.6–5.9 % at draft and 0.3–4.1 %
 at standard in the current record, and 0.3–0.7 % at fine before it (docs/accuracy.md,
-"Run-to-run scatter").
+"Run-to-run scatter"). A run with damage on gets no figure (DAMAGE_BASIS).
 """
 
 from __future__ import annotations
@@ -55,8 +55,20 @@ TIER_EXPECTED_ERROR: dict[str, tuple[float | None, str]] = {
 }
 
 
-def tier_accuracy(tier: str) -> dict:
+# Every figure above was measured without damage; with damage the resolution error is not
+# measured, and the damage runs' F_c is no prediction (docs/validation.md, session 12).
+DAMAGE_BASIS = (
+    "damage on: the tier figures were measured without damage, so none applies; with "
+    "damage the A2024-T351 case (physics.md §8) completes and segments, but its F_c lies 40–61 % "
+    "below the measurement and moves by up to 40 % between jittered lattices "
+    "(docs/validation.md, session 12)"
+)
+
+
+def tier_accuracy(tier: str, damage: bool = False) -> dict:
     """`{"tier", "expected_fc_error_pct", "basis"}` for a run result."""
+    if damage:
+        return {"tier": tier, "expected_fc_error_pct": None, "basis": DAMAGE_BASIS}
     value, basis = TIER_EXPECTED_ERROR.get(
         tier, (None, "custom resolution: no tier figure (run kerf convergence on the scene)")
     )

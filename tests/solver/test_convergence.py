@@ -167,3 +167,6 @@ def test_every_tier_figure_is_measured_or_says_it_is_not():
         value, basis = a["expected_fc_error_pct"], a["basis"]
         assert ("docs/accuracy.md" in basis) if value is not None else ("not measured" in basis)
     assert tier_accuracy("custom")["expected_fc_error_pct"] is None
+    for tier in TIERS:  # measured without damage: with damage no tier figure applies
+        a = tier_accuracy(tier, damage=True)
+        assert a["expected_fc_error_pct"] is None and "damage on" in a["basis"]

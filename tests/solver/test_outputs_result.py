@@ -170,6 +170,19 @@ def test_build_result_keys_and_values():
     assert "<VTKFile" in result.vtk["particles"]
 
 
+def test_a_damage_run_carries_no_tier_error_figure():
+    """The tier figures were measured without damage (solver/outputs/accuracy.py)."""
+    scene, state, geometry, record = synthetic_run()
+    plain = build_result(scene, state, geometry, record).to_dict()["accuracy"]
+    assert plain["expected_fc_error_pct"] is not None
+    damage = solver.load_scene(
+        {**scene.to_dict(), "material": "A2024T351-JC", "physics": {"damage": True}},
+        tier="draft",
+    )
+    a = build_result(damage, state, geometry, record).to_dict()["accuracy"]
+    assert a["expected_fc_error_pct"] is None and a["basis"].startswith("damage on")
+
+
 def test_to_dict_has_no_nan_or_inf():
     scene, state, geometry, record = synthetic_run(nan=True, thermal=False)
     record["energy"]["tool_work_j_per_m"] = 0.0

@@ -103,8 +103,10 @@ def damage_run():
     return r
 
 
-def test_detached_fragment_leaving_the_box_is_eroded_with_its_energy(damage_run):
+@pytest.mark.parametrize("threads", [1, 2])
+def test_detached_fragment_leaving_the_box_is_eroded_with_its_energy(damage_run, threads):
     run = damage_run
+    run.use_threads(threads, min_particles=0)  # two half-pair blocks: the side rows resized too
     s = run.state
     n0 = s.shape[1]
     free = s[f.FIXED] == 0.0
@@ -119,6 +121,8 @@ def test_detached_fragment_leaving_the_box_is_eroded_with_its_energy(damage_run)
     assert why == ch.LOST
     run._check(why)  # no diagnosis: the fragment is removed
     assert run.state.shape[1] == n0 - 3 and run.particles_eroded == 3
+    assert run.side.shape[-1] == (n0 - 3 if threads > 1 else 1)
+    assert run.ns.vl.shape[0] == n0 - 3 and run.penetration.size == n0 - 3
     assert run.eroded["kinetic"] == pytest.approx(0.5 * mass * 50.0**2)
     assert run.eroded["internal"] == pytest.approx(mass * 2.0e4)
     assert np.all(run.state[f.Y] < 0.5)

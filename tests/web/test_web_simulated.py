@@ -144,5 +144,8 @@ def test_run_detail_shows_forces_profile_snapshot_health(simulated_study, shoot,
     health = page.locator("#health table")
     for label in ("time steps", "particles", "wall time", "NaN/Inf count"):
         expect(health).to_contain_text(label)
+    accuracy = api_json(f"/runs/{run_id}")["result"]["accuracy"]
+    expect(page.locator("#accuracy")).to_contain_text(f"Accuracy of the {accuracy['tier']} tier")
+    expect(page.locator("#accuracy")).to_contain_text(accuracy["basis"][:40])
     shoot(page, "run-detail")
     assert not watch.unexpected(), watch.unexpected()

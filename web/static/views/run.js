@@ -59,6 +59,13 @@ const RESULTS = [
   ["energy", "unaccounted_internal_j_per_mm", "internal energy from no physical term (artificial stress)", "J/mm", 3],
 ];
 
+// the tier's expected F_c error (solver/outputs/accuracy.py): measured against finer runs, or
+// none, with the reason
+function accuracyNote(a) {
+  const figure = typeof a.expected_fc_error_pct === "number" ? `about ±${sig(a.expected_fc_error_pct, 3)} % on F_c` : "no expected-error figure";
+  return h("p.hint#accuracy", h("strong", `Accuracy of the ${a.tier} tier: ${figure}.`), ` ${a.basis || ""}`);
+}
+
 function valueText(v, digits) {
   if (typeof v === "boolean") return v ? "yes" : "no";
   if (v === null || v === undefined) return "—";
@@ -140,7 +147,12 @@ export function renderRun(root, id) {
       ),
       h(
         "div.two-col",
-        h("section.card", h("h2", "Results"), table(["Quantity", "Value", "Unit"], resultRows, { class: "kv-table" })),
+        h(
+          "section.card",
+          h("h2", "Results"),
+          table(["Quantity", "Value", "Unit"], resultRows, { class: "kv-table" }),
+          result.accuracy ? accuracyNote(result.accuracy) : null,
+        ),
         h(
           "section.card#health",
           h("h2", "Health and timing"),
