@@ -5,8 +5,9 @@ The time loop runs in ~100 compiled chunks (`chunk.run_chunk`, ≈ 1 % of the cu
 chunks the driver checks the state (NaN/Inf, Δt collapse, penetration, lost particles —
 `InstabilityError` with a diagnosis), reorders particles by cell, samples the force series and
 calls `progress`. With damage on, a fragment that fracture has detached is removed when it
-leaves the box (erosion, `CuttingRun._erode_detached`) instead of stopping the run. `compile_s` (the zero-step first call, which compiles or loads the cache) is
-kept apart from `wall_s`, so particle-updates per second exclude compilation.
+leaves the box (erosion, `CuttingRun._erode_detached`) instead of stopping the run.
+`compile_s` (the zero-step first call, which compiles or loads the cache) is kept apart from
+`wall_s`, so particle-updates per second exclude compilation.
 """
 
 from __future__ import annotations
@@ -323,7 +324,7 @@ class CuttingRun:
 
     def _erode_detached(self) -> bool:
         """Remove the fragments that left the box, whole (module note on erosion); False,
-        removing nothing, when damage is off or a particle outside the box is still linked to
+        removing nothing, when damage is off or a particle outside the box is still bonded to
         the held base. Called when the loop stopped before a step (chunk.LOST): the state is
         consistent, and the next chunk call rebuilds the lists."""
         if not self.damage_on:
