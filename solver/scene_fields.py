@@ -90,8 +90,8 @@ FIELDS: dict[str, Field] = {
     ),
     "physics.thermal": Field("choice", "adiabatic", choices=("adiabatic", "conduction", "off")),
     # off by default: with physics.md §3's rule (D ≥ 1: no deviatoric stress, no tension) an
-    # A2024 cut runs to the end and segments, but its F_c is ~0.4–0.6 of the cut without
-    # damage and of the measurement (docs/stability.md and docs/validation.md, session 12)
+    # A2024 cut runs to the end, its chip breaking up, but its F_c is ~0.4–0.6 of the cut
+    # without damage and of the measurement (docs/stability.md and docs/validation.md, session 12)
     "physics.damage": Field("bool", False),
     "physics.artificial_stress": Field("bool", True),
     # R from the kernel-smoothed stress (artificial_stress.py), on by default since session 10:

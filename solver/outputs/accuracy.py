@@ -59,8 +59,8 @@ TIER_EXPECTED_ERROR: dict[str, tuple[float | None, str]] = {
 # measured, and the damage runs' F_c is no prediction (docs/validation.md, session 12).
 DAMAGE_BASIS = (
     "damage on: the tier figures were measured without damage, so none applies; with "
-    "damage the A2024-T351 case (physics.md §8) completes and segments, but its F_c lies 40–61 % "
-    "below the measurement and moves by up to 40 % between jittered lattices "
+    "damage the A2024-T351 case (physics.md §8) completes, its chip breaking up, but its F_c "
+    "lies 40–61 % below the measurement and moves by up to 40 % between jittered lattices "
     "(docs/validation.md, session 12)"
 )
 
