@@ -20,6 +20,10 @@ Segmentation: t(s) is split into teeth and valleys with a hysteresis band of
 minimum, pitch W = mean spacing of the tooth maxima. `segmented` when at least two teeth are
 found and the segmentation degree G = (h1 − h2)/h1 ≥ 0.2. For a continuous chip h1, h2 are the
 largest and smallest t(s) and the pitch is None.
+
+With damage on, `detached_pct` is the share of the chip particles no longer bonded to the
+workpiece: a chip that breaks up (its segments separating) shows it; the thickness and
+segmentation figures are then taken over the pieces as they lie.
 """
 
 from __future__ import annotations
@@ -108,6 +112,16 @@ def _teeth(t: np.ndarray, s: np.ndarray, delta: float) -> tuple[list, list]:
     return peaks, valleys
 
 
+def _detached_pct(state: dict, mask: np.ndarray) -> float | None:
+    """% of the chip particles not bonded to the held base (`state["bonded"]`, damage on only;
+    solver/driver.py "Erosion"): pieces broken off the chip and still in the box. Fragments
+    already eroded are gone from the state (health.particles_eroded counts them)."""
+    if not mask.any():
+        return None
+    bonded = np.asarray(state["bonded"], dtype=bool)
+    return 100.0 * np.count_nonzero(mask & ~bonded) / np.count_nonzero(mask)
+
+
 def chip_metrics(state: dict, geometry: dict, uncut_chip_thickness_m: float) -> dict:
     """The chip group of RunResult (lengths in mm, angle in degrees)."""
     mask = chip_mask(state, geometry)
@@ -124,6 +138,8 @@ def chip_metrics(state: dict, geometry: dict, uncut_chip_thickness_m: float) -> 
         "particles": int(np.count_nonzero(mask)),
         "bins": int(t.size),
     }
+    if "bonded" in state:  # damage on: the share of the chip no longer bonded (broken off)
+        out["detached_pct"] = _detached_pct(state, mask)
     if t.size == 0:
         return out
     h_c = float(t.mean())

@@ -86,3 +86,17 @@ def test_no_chip_gives_nones():
     state["y_m"] = np.minimum(state["y_m"], TOP - DX)
     m = chip_metrics(state, geometry, H_UC)
     assert m["thickness_mm"] is None and m["shear_angle_deg"] is None and m["segmented"] is False
+
+
+def test_detached_share_of_a_broken_chip():
+    """With damage (state["bonded"]) the chip's share not bonded to the base; without, no key."""
+    state, geometry, n_chip = band(0.0, 100e-6)
+    assert "detached_pct" not in chip_metrics(state, geometry, H_UC)
+    mask = chip_mask(state, geometry)
+    chip = np.flatnonzero(mask)
+    state["bonded"] = np.ones(state["x_m"].size, bool)
+    state["bonded"][chip[: chip.size // 4]] = False  # a quarter of it broke off
+    m = chip_metrics(state, geometry, H_UC)
+    assert m["detached_pct"] == pytest.approx(100.0 * (chip.size // 4) / chip.size)
+    state["bonded"][:] = True
+    assert chip_metrics(state, geometry, H_UC)["detached_pct"] == 0.0

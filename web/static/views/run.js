@@ -49,6 +49,7 @@ const RESULTS = [
   ["chip", "compression_ratio", "chip compression ratio", "", 3],
   ["chip", "shear_angle_deg", "shear angle", "°", 3],
   ["chip", "segmented", "segmented chip", "", 0],
+  ["chip", "detached_pct", "chip broken off (not bonded to the workpiece)", "%", 3],
   ["temperatures", "max_chip_k", "max chip temperature", "K", 4],
   ["temperatures", "max_tool_contact_k", "max tool-contact temperature", "K", 4],
   ["energy", "tool_work_j_per_mm", "tool work", "J/mm", 3],
