@@ -1,8 +1,9 @@
 """The per-particle constitutive update of one step (physics.md §2, §3), in this order:
 continuity dρ/dt = −ρ tr(∇v); Jaumann rate (jaumann.py); J2 radial return on the card's flow
 stress (plasticity.py, flow_stress.py); plastic heating (thermal.py); JC damage (damage.py,
-D ≥ 1: no deviatoric stress, no tension, ρ ≥ ρ0); then the pressure of the new density (eos.py) and
-the Gray 2001 artificial stress R of the new stress (artificial_stress.py, only when on).
+D ≥ 1: no deviatoric stress, no tension, ρ ≥ ρ0); then the pressure of the new density
+(eos.py) and the Gray 2001 artificial stress R of the new stress (artificial_stress.py, only
+when on).
 """
 
 from numba import njit, prange

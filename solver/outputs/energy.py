@@ -19,8 +19,8 @@ None when W_tool is not positive (no cutting work to compare with). J/m ÷ 1000 
 The internal energy is split further with the elastic energy stored at the end,
 E_el = Σ_i (m_i/ρ_i) [p_i²/(2K) + S_i:S_i/(4G)] (linear isotropic elasticity, plane strain with
 S_zz; small-strain form, exact for the linear EOS to O(ρ/ρ0 − 1)): what is left,
-ΔIE − W_plastic − W_viscous − E_el (each with the eroded particles' share; "unaccounted_internal"), is the work of the terms that
-change e but belong to no physical store — the artificial stress (Gray 2001's R_ij enters the
+ΔIE − W_plastic − W_viscous − E_el (each with the eroded particles' share;
+"unaccounted_internal"), is the work of the terms that change e but belong to no physical store — the artificial stress (Gray 2001's R_ij enters the
 pair energy equation with the force it adds) — plus any gap between the constitutive update's
 stress power and the pair energy equation. It is ~0 in a scene without artificial stress.
 """
