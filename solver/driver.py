@@ -186,7 +186,6 @@ class CuttingRun:
         self.freeze_on = bool(phys["freeze"])
         self.chunk_travel_m = travel / CHUNKS  # tool travel between two freezing decisions
         self.n_active = n
-        self.n_initial = n
         self.particle_updates = 0
         self.particle_steps = 0  # particles present × steps (frozen or not)
         self.particles_eroded = 0
@@ -493,7 +492,7 @@ class CuttingRun:
             "threads": self.gauge.wanted,
             "threads_reduced_readings": self.gauge.reduced_readings,
             "compile_s": self.compile_s,
-            "particles": self.n_initial,
+            "particles": s.shape[1] + self.particles_eroded,  # the scene's count
             "particles_eroded": self.particles_eroded,
             "particle_updates": self.particle_updates,
             "particle_steps": self.particle_steps,
