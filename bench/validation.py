@@ -261,11 +261,15 @@ def load_runs(out: Path) -> list[dict]:
         if (run_dir / "stderr.log").exists():
             lines = [ln for ln in (run_dir / "stderr.log").read_text().splitlines() if "%" in ln]
             progress = lines[-1].strip() if lines else ""
+        # the scene as run (a `run --set` override, e.g. the speed, differs from the case's)
+        scene_path = run_dir.parent / f"{run_dir.name}.scene.json"
+        scene = json.loads(scene_path.read_text()) if scene_path.exists() else None
         runs.append(
             {
                 "case": case,
                 "tier": tier,
                 "seed": seed,
+                "scene": scene or CASES[case]["scene"],
                 "meta": meta,
                 "result": result,
                 "progress": progress,
@@ -276,7 +280,15 @@ def load_runs(out: Path) -> list[dict]:
     for case in CASES:
         if case not in seen:
             runs.append(
-                {"case": case, "tier": "—", "seed": 0, "meta": {}, "result": None, "progress": ""}
+                {
+                    "case": case,
+                    "tier": "—",
+                    "seed": 0,
+                    "scene": CASES[case]["scene"],
+                    "meta": {},
+                    "result": None,
+                    "progress": "",
+                }
             )
     order = list(CASES)
     return sorted(runs, key=lambda r: (order.index(r["case"]), r["tier"], r["seed"]))
@@ -333,14 +345,14 @@ def _done(r: dict) -> bool:
 def table_rows(runs: list[dict]) -> list[list[str]]:
     rows = []
     for r in runs:
-        spec, res = CASES[r["case"]], r["result"]
-        cut = spec["scene"]["cut"]
+        spec, res, scene = CASES[r["case"]], r["result"], r["scene"]
+        cut = scene["cut"]
         label = [
             r["case"] + (f" (seed {r['seed']})" if r["seed"] else ""),
             r["tier"],
             f"{cut['speed_m_min']}",
             f"{cut['uncut_chip_thickness_mm']}",
-            f"{spec['scene']['tool']['rake_deg']}",
+            f"{scene['tool']['rake_deg']}",
             f"{cut['length_mm']}",
         ]
         if not _done(r):
@@ -429,7 +441,7 @@ def trends(runs: list[dict]) -> list[str]:
         feed = [by.get((c, tier)) for c in ("ti-h0.05-r0", "ti-h0.10-r0", "ti-h0.15-r0")]
         feed = [r for r in feed if r is not None]
         if len(feed) >= 2:
-            x = [CASES[r["case"]]["scene"]["cut"]["uncut_chip_thickness_mm"] for r in feed]
+            x = [r["scene"]["cut"]["uncut_chip_thickness_mm"] for r in feed]
             y = [r["result"]["forces"]["fc_n_per_mm"] for r in feed]
             pts = ", ".join(f"{a} mm → {b:.1f} N/mm" for a, b in zip(x, y, strict=True))
             if len(feed) >= 3:
@@ -447,7 +459,7 @@ def trends(runs: list[dict]) -> list[str]:
         if len(rake) >= 2:
             pts = [
                 (
-                    CASES[r["case"]]["scene"]["tool"]["rake_deg"],
+                    r["scene"]["tool"]["rake_deg"],
                     ra_reevaluated(r["dir"], 0.1)[0],
                 )
                 for r in rake
@@ -487,7 +499,7 @@ def seed_trends(runs: list[dict]) -> list[str]:
     for tier in sorted({t for _, t in groups}):
         feed = [groups.get((c, tier), []) for c in ("ti-h0.05-r0", "ti-h0.10-r0", "ti-h0.15-r0")]
         if len(feed) == 3 and all(len(g) >= 2 for g in feed):
-            x = [CASES[g[0]["case"]]["scene"]["cut"]["uncut_chip_thickness_mm"] for g in feed]
+            x = [g[0]["scene"]["cut"]["uncut_chip_thickness_mm"] for g in feed]
             stats = [_mean_sd([r["result"]["forces"]["fc_n_per_mm"] for r in g]) for g in feed]
             fit = linear_fit(x, [m for m, _ in stats])
             pts = ", ".join(
@@ -509,8 +521,7 @@ def seed_trends(runs: list[dict]) -> list[str]:
             falling = all(b < a for a, b in zip(means, means[1:], strict=False))
             p_value = float(student_ttest(ra[0], ra[-1], equal_var=False).pvalue)
             pts = ", ".join(
-                f"{CASES[g[0]['case']]['scene']['tool']['rake_deg']}° → {m:.2f} ± {sd:.2f} µm "
-                f"({len(g)} seeds)"
+                f"{g[0]['scene']['tool']['rake_deg']}° → {m:.2f} ± {sd:.2f} µm ({len(g)} seeds)"
                 for (m, sd), g in zip(stats, rake, strict=True)
             )
             lines.append(
