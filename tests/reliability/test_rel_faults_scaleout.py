@@ -29,6 +29,10 @@ pytestmark = [pytest.mark.slow, pytest.mark.postgres, pytest.mark.redis]
 
 START_S = 240  # a fresh worker imports Numba and loads the cached kernels: slow when loaded
 STUDY_S = 420
+# Each run must last several progress writes (FAULT_SETTINGS: one per 0.2 s at most) so the
+# fault lands while it is running: the default 0.1 mm cut takes ~0.12 s on a fast core and
+# was over before a poll saw it; 1 mm takes ~1 s there (~2.5 s on the slower machine kind).
+CUT_LENGTH_MM = 1.0
 
 
 def _create_and_launch(settings) -> int:
@@ -37,7 +41,7 @@ def _create_and_launch(settings) -> int:
     from worker.tasks import enqueue_study
 
     with session_scope(settings.database_url) as s:
-        study_id = create_study(s, copy.deepcopy(l4_study())).id
+        study_id = create_study(s, copy.deepcopy(l4_study(length_mm=CUT_LENGTH_MM))).id
     assert enqueue_study(study_id) == 4
     return study_id
 
@@ -168,7 +172,9 @@ def test_api_restarted_mid_study(fresh_scaleout, tmp_path) -> None:
     api2 = None
     try:
         wait_healthy(base, api)
-        created = httpx.post(f"{base}/api/v1/studies", json=l4_study(), timeout=60)
+        created = httpx.post(
+            f"{base}/api/v1/studies", json=l4_study(length_mm=CUT_LENGTH_MM), timeout=60
+        )
         assert created.status_code == 201, created.text
         study_id = created.json()["id"]
         launched = httpx.post(f"{base}/api/v1/studies/{study_id}/launch", timeout=60)

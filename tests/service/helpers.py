@@ -38,6 +38,13 @@ L4_REQUEST: dict[str, Any] = {
 }
 
 
+def l4_request_cut(length_mm: float) -> dict[str, Any]:
+    """L4_REQUEST with a longer cut: for a test that must act while a run is running, each
+    run lasts several progress writes (the 0.05 mm cut is over in ~0.1 s on a fast core)."""
+    scene = {**TINY_SCENE, "cut": {**TINY_SCENE["cut"], "length_mm": length_mm}}
+    return {**L4_REQUEST, "scene": scene}
+
+
 def require_solver() -> None:
     """Skip only when ``solver.simulate`` (its time loop) is missing from the tree."""
     import solver

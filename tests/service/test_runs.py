@@ -27,6 +27,7 @@ from tests.service.helpers import (
     WorkerProcess,
     counts,
     create_study,
+    l4_request_cut,
     require_solver,
     wait_for,
 )
@@ -36,6 +37,7 @@ from worker.tasks import enqueue_run
 pytestmark = [pytest.mark.slow]
 
 RUN_TIMEOUT_S = 600  # the first run in a fresh process may compile the kernels (minutes)
+MID_RUN_CUT_MM = 1.0  # a run a test acts on while it runs: ~1 s on a fast core, not ~0.1 s
 
 
 def _study(url: str, request: dict | None = None) -> tuple[int, list[int]]:
@@ -113,7 +115,7 @@ def test_worker_sigkilled_mid_run_is_requeued_and_completed_once(scaleout, tmp_p
         progress_min_interval_s=0.1,
     )
     url = settings.database_url
-    _, run_ids = _study(url, {**copy.deepcopy(L4_REQUEST), "replicates": 2})
+    _, run_ids = _study(url, {**l4_request_cut(MID_RUN_CUT_MM), "replicates": 2})
     run_id = run_ids[0]
     logs = tmp_path / "logs"
     maintenance = WorkerProcess(settings, "maintenance", logs, role="maintenance")
@@ -187,7 +189,7 @@ def test_cancel_stops_a_running_run_and_the_worker_goes_on(embedded, tmp_path: P
 
     settings = embedded(progress_min_interval_s=0.1)
     url = settings.database_url
-    study_id, run_ids = _study(url)
+    study_id, run_ids = _study(url, l4_request_cut(MID_RUN_CUT_MM))
     _, next_ids = _study(url)
     worker = WorkerProcess(settings, "solo-cancel", tmp_path / "logs")
     try:
@@ -272,7 +274,7 @@ def test_each_replicate_is_its_own_task(stack) -> None:
     from worker.studies import study_summary
 
     url = stack.database_url
-    study_id, run_ids = _study(url, {**copy.deepcopy(L4_REQUEST), "replicates": 2})
+    study_id, run_ids = _study(url, {**l4_request_cut(MID_RUN_CUT_MM), "replicates": 2})
     run_id = run_ids[0]
     assert enqueue_run(run_id) == 2 and queued_messages(stack) == 2
     assert [r.status for r in _replicates(url, run_id)] == ["queued", "queued"]
