@@ -186,12 +186,20 @@ def whole_cut(tier, ppc, threads) -> dict:
     }
 
 
-def measure(tier, ppc, steps, threads, profile, length_mm=None) -> dict:
+def measure(tier, ppc, steps, threads, profile, length_mm=None, min_updates=0, repeats=1) -> dict:
+    """Time `steps` steps (at least `min_updates` particle-updates: a small case gets more
+    steps, so that every case is timed over the same work and not over a few tens of
+    milliseconds), `repeats` times in a row; the figures are those of the median timing, and
+    every timing's PU/s is kept."""
     run = make_run(tier, ppc, length_mm)
     n = run.state.shape[1]
     run.use_threads(threads, min_particles=0)  # the threads asked for, whatever the size
     advance_to_contact(run)
-    done, wall, cpu = timed_steps(run, steps)
+    steps = max(steps, -(-min_updates // n))
+    timings = sorted(
+        (timed_steps(run, steps) for _ in range(max(1, repeats))), key=lambda t: t[1] / t[0]
+    )
+    done, wall, cpu = timings[len(timings) // 2]
     v = run.scene.si["cutting_speed_m_s"]
     steps_per_mm = 1e-3 / (v * run.clock[ch.C_DT0])
     out = {
@@ -207,6 +215,7 @@ def measure(tier, ppc, steps, threads, profile, length_mm=None) -> dict:
         "pu_per_cpu_s": n * done / cpu,
         "s_per_mm_of_cut": wall / done * steps_per_mm,
         "bytes_per_particle": run_bytes(run) / n,
+        "timings_pu_per_s": [n * d / w for d, w, _ in timings],
     }
     if profile:
         times = profile_steps(run, max(50, steps // 4))

@@ -1,12 +1,15 @@
 """Throughput against problem size and threads (issue #7): PU/s of the default Ti6Al4V cut
 (full physics, freezing off) from ~5k to ~400k particles on 1 and 2 threads.
 
-    python bench/scaling.py [--steps 100] [--threads 1 2] [--json]
+    python bench/scaling.py [--steps 100] [--threads 1 2] [--repeats 3] [--json]
 
 The size is set by particles per chip (13, 30, 60, 100) and, for the largest, a longer cut
 (0.9 mm at 100 ppc); each case is timed as in bench/cutting.py (compiled chunk, compilation
-and set-up excluded). Printed: PU/s per case, PU/s relative to the ~25k case, and the
-2-thread parallel efficiency PU/s(2) / (2 PU/s(1)).
+and set-up excluded) over at least as many particle-updates as `--steps` steps of the ~25k
+case (so the 4.8k case runs ~520 steps: 100 of them take ~0.07 s on two threads, too short
+to time), `--repeats` times in a row, and the median timing is reported (every timing is in
+the JSON). Printed: PU/s per case, PU/s relative to the ~25k case, and the 2-thread parallel
+efficiency PU/s(2) / (2 PU/s(1)).
 """
 
 from __future__ import annotations
@@ -24,6 +27,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 from cutting import measure  # noqa: E402  (bench/ is not a package)
 
 CASES = [(13, None), (30, None), (60, None), (100, 0.9)]  # (ppc, cut length mm)
+REFERENCE_PARTICLES = 25_110  # the ppc 30 case: every case is timed over --steps of its work
 
 
 def main(argv=None) -> int:
@@ -31,6 +35,7 @@ def main(argv=None) -> int:
     ap.add_argument("--steps", type=int, default=100)
     ap.add_argument("--threads", type=int, nargs="*", default=[1, 2])
     ap.add_argument("--ppc", type=int, nargs="*", default=None, help="only these cases")
+    ap.add_argument("--repeats", type=int, default=3, help="timings per case (median kept)")
     ap.add_argument("--json", action="store_true")
     a = ap.parse_args(argv)
     out = sys.stderr if a.json else sys.stdout
@@ -41,7 +46,10 @@ def main(argv=None) -> int:
         for t in a.threads:
             if t > numba.config.NUMBA_NUM_THREADS:
                 continue
-            r = measure(None, ppc, a.steps, t, False, length)
+            r = measure(
+                None, ppc, a.steps, t, False, length,
+                min_updates=a.steps * REFERENCE_PARTICLES, repeats=a.repeats,
+            )  # fmt: skip
             r["cut_length_mm"] = length
             rows.append(r)
             print(
