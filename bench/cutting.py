@@ -109,7 +109,7 @@ def profile_steps(run: CuttingRun, steps: int) -> dict[str, float]:
         ],
         0.0,
     )
-    half = o[st.O_HALF_PAIRS] != 0.0 and reinit == 0  # as chunk.run_chunk chooses
+    half = bool(ch.half_lists(o))  # as chunk.run_chunk chooses
     side = run.side
     if half:
 

@@ -64,12 +64,14 @@ class Block:
             state[f.X].min() - margin, state[f.X].max() + margin, state[f.Y].min() - margin,
             state[f.Y].max() + margin, self.h, dx_m,
         )  # fmt: skip
-        self.ns = NeighbourSearch(n, grid, smoothing_ratio, dx_m)
         phys = {**DEFAULT_PHYSICS, **physics}
         c = wave_speed_m_s(self.mat)
         heat_dt = heat_dt_limit(dx_m, self.mat) if thermal == THERMAL_CONDUCTION else math.inf
         self.opts = options(self.h, dx_m, phys, thermal, False, 0.0, 0.0, c, heat_dt)
         self.opts[st.O_CONTACT] = 0.0
+        self.ns = NeighbourSearch(
+            n, grid, smoothing_ratio, dx_m, half=bool(ch.half_lists(self.opts))
+        )
         v_max = float(np.hypot(state[f.VX], state[f.VY]).max())
         dt0 = stable_dt(phys["cfl"], self.h, c, v_max, heat_dt)
         self.clock = np.array([0.0, dt0, 0.0, dt0])

@@ -39,6 +39,13 @@ DT_COLLAPSE_RATIO = 1e-3
 
 
 @njit(cache=True, fastmath=False)
+def half_lists(opts):
+    """Whether the step runs the half-pair passes on half lists (each pair once): O_HALF_PAIRS
+    on and no MLS density re-initialisation, which reads the full list."""
+    return opts[st.O_HALF_PAIRS] != 0.0 and int(opts[st.O_REINIT]) == 0
+
+
+@njit(cache=True, fastmath=False)
 def run_chunk(
     state,
     work,
@@ -76,7 +83,7 @@ def run_chunk(
     r_list = list_radius(h, opts[st.O_DX])
     half_skin = 0.5 * (r_list - 2.0 * h)
     reinit = int(opts[st.O_REINIT])
-    half = opts[st.O_HALF_PAIRS] != 0.0 and reinit == 0  # the re-initialisation needs the full list
+    half = half_lists(opts)
     smooth_as = opts[st.O_ART_STRESS] > 0.0 and opts[st.O_AS_SMOOTH] != 0.0
     s = 0
     moved = half_skin  # max displacement bound since the list was built: rebuild first

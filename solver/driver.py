@@ -164,11 +164,13 @@ class CuttingRun:
             self.h,
             dx,
         )
-        self.ns = NeighbourSearch(n, grid, d["resolution"]["smoothing_ratio"], dx)
         c = wave_speed_m_s(self.mat)
         heat_dt = heat_dt_limit(dx, self.mat) if self.thermal == THERMAL_CONDUCTION else math.inf
         self.opts = options(
             self.h, dx, phys, self.thermal, self.damage_on, d["friction"], self.d0, c, heat_dt
+        )
+        self.ns = NeighbourSearch(
+            n, grid, d["resolution"]["smoothing_ratio"], dx, half=bool(ch.half_lists(self.opts))
         )
         dt0 = stable_dt(phys["cfl"], self.h, c, si["cutting_speed_m_s"], heat_dt)
         self.clock = np.array([0.0, dt0, 0.0, dt0])
@@ -280,8 +282,9 @@ class CuttingRun:
         if why == ch.NEIGHBOUR_OVERFLOW and not self.ns.grow():
             self._fail(
                 "neighbour_overflow",
-                f"a particle has more than {self.ns.width} neighbours, {neighbours.COLLAPSE_FACTOR:g}× "
-                "those of the undeformed lattice (particles collapsed)",
+                f"a particle has more than {self.ns.width} neighbours"
+                f"{' j > i (half list)' if self.ns.half else ''}, "
+                f"{neighbours.COLLAPSE_FACTOR:g}× those of the undeformed lattice (particles collapsed)",
                 None,
             )
         if why == ch.DT_COLLAPSE:

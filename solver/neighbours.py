@@ -48,21 +48,26 @@ def make_grid(x_min, x_max, y_min, y_max, h, dx):
     return np.array([x_min, y_min, cell, nx, ny], dtype=np.float64)
 
 
-# Width of the lists: the lattice points inside r_list, π (r_list/dx)², with 20 % headroom;
-# a list that fills up is widened by half (`NeighbourSearch.grow`) up to COLLAPSE_FACTOR × the
-# lattice count, beyond which the particles have collapsed (a diagnosed instability).
+# Width of the lists: the lattice points inside r_list, π (r_list/dx)² (half of them for a
+# half list, each pair once), with 20 % headroom; a list that fills up is widened by half
+# (`NeighbourSearch.grow`) up to COLLAPSE_FACTOR × that count, beyond which the particles have
+# collapsed (a diagnosed instability). Only the first vnn[i] entries of a row are read, but the
+# rows are as wide as the lists: a half list in rows sized for the full one was ~60 % padding
+# that the pair passes stream through (docs/performance.md, session 15).
 LIST_HEADROOM = 1.2
 COLLAPSE_FACTOR = 4.0
 
 
-def lattice_neighbours(smoothing_ratio):
-    """π (r_list/dx)²: the lattice points inside the Verlet radius of an undeformed block."""
-    return math.pi * (2.0 * smoothing_ratio + SKIN_DX) ** 2
+def lattice_neighbours(smoothing_ratio, half=False):
+    """π (r_list/dx)²: the lattice points inside the Verlet radius of an undeformed block; half
+    of them for a half list (the pairs j > i)."""
+    full = math.pi * (2.0 * smoothing_ratio + SKIN_DX) ** 2
+    return 0.5 * full if half else full
 
 
-def max_neighbours(smoothing_ratio):
+def max_neighbours(smoothing_ratio, half=False):
     """Initial room per particle in the lists."""
-    return int(lattice_neighbours(smoothing_ratio) * LIST_HEADROOM) + 8
+    return int(lattice_neighbours(smoothing_ratio, half) * LIST_HEADROOM) + 8
 
 
 @njit(cache=True, fastmath=False)
@@ -113,8 +118,8 @@ def gather_neighbours(
     around i (cells of side ≥ r_list; particles binned first), for the particles i < n_active
     (all when n_active < 0; frozen particles come last and need no list, but are listed as
     neighbours). `half`: only the j > i, each pair once (step.py's half-pair passes). Returns
-    the largest count of neighbours met, of the full list in either case (above vl.shape[1]:
-    the list may have overflowed; the caller widens it or, past the collapse bound, stops)."""
+    the largest count a row had to hold, of the list asked for (above vl.shape[1]: the list
+    overflowed; the caller widens it or, past the collapse bound, stops)."""
     n = state.shape[1] if n_active < 0 else n_active
     nx = int(grid[G_NX])
     ny = int(grid[G_NY])
@@ -127,23 +132,20 @@ def gather_neighbours(
         cell = particle_cell[i]
         cx = cell % nx
         cy = cell // nx
-        k = 0  # listed
-        count = 0  # every j ≠ i inside r_list: the overflow and collapse checks see the full
-        for jy in range(max(cy - 1, 0), min(cy + 2, ny)):  # count with either list
+        k = 0  # to be listed (beyond k_max: counted, not stored)
+        for jy in range(max(cy - 1, 0), min(cy + 2, ny)):
             for jx in range(max(cx - 1, 0), min(cx + 2, nx)):
                 cc = jy * nx + jx
                 for a in range(cell_start[cc], cell_start[cc + 1]):
                     j = cell_particles[a]
                     dx = xi - state[f.X, j]
                     dy = yi - state[f.Y, j]
-                    if dx * dx + dy * dy < r2_list and j != i:
-                        count += 1
-                        if j > i or not half:
-                            if k < k_max:
-                                vl[i, k] = j
-                            k += 1
+                    if dx * dx + dy * dy < r2_list and j != i and (j > i or not half):
+                        if k < k_max:
+                            vl[i, k] = j
+                        k += 1
         vnn[i] = min(k, k_max)
-        most = max(most, count)
+        most = max(most, k)
     return most
 
 
@@ -167,11 +169,13 @@ def cell_order(state, grid, last=None):
 class NeighbourSearch:
     """The preallocated arrays of one run's cell list, its Verlet list (`vl`, `vnn`: pairs
     closer than r_list) and the step's list (`nbr`, `nnb`: pairs closer than 2h, with W and
-    (1/r)∂W/∂r, written by the gradient pass). Both lists have the same width."""
+    (1/r)∂W/∂r, written by the gradient pass). Both lists have the same width, sized for half
+    lists (each pair once: chunk.half_lists) when `half`, else for full ones."""
 
     def __init__(
-        self, n_particles: int, grid: np.ndarray, smoothing_ratio: float, dx: float
-    ) -> None:
+        self, n_particles: int, grid: np.ndarray, smoothing_ratio: float, dx: float,
+        half: bool = False,
+    ) -> None:  # fmt: skip
         n_cells = int(grid[G_NX]) * int(grid[G_NY])
         self.grid = grid
         self.cell_start = np.zeros(n_cells + 1, dtype=np.int64)
@@ -179,8 +183,13 @@ class NeighbourSearch:
         self.cell_particles = np.zeros(n_particles, dtype=np.int64)
         self.particle_cell = np.zeros(n_particles, dtype=np.int64)
         self.r_list = list_radius(smoothing_ratio * dx, dx)
-        self.collapse_width = int(COLLAPSE_FACTOR * lattice_neighbours(smoothing_ratio))
-        self._allocate(n_particles, max_neighbours(smoothing_ratio))
+        self.smoothing_ratio = smoothing_ratio
+        self._size_for(half)
+        self._allocate(n_particles, max_neighbours(smoothing_ratio, half))
+
+    def _size_for(self, half: bool) -> None:
+        self.half = half
+        self.collapse_width = int(COLLAPSE_FACTOR * lattice_neighbours(self.smoothing_ratio, half))
 
     def _allocate(self, n: int, width: int) -> None:
         self.vl = np.zeros((n, width), dtype=np.int32)
@@ -214,8 +223,12 @@ class NeighbourSearch:
         return self.vl, self.vnn, self.nbr, self.nnb, self.nb_dwr, self.nb_w
 
     def bin(self, state: np.ndarray) -> int:
-        """Bin the particles and gather the Verlet list (outside the compiled loop: tests,
-        set-up); returns how many particles are lost."""
+        """Bin the particles and gather the full Verlet list (outside the compiled loop: tests,
+        set-up; a search sized for half lists is widened to full ones first); returns how
+        many particles are lost."""
+        if self.half:
+            self._size_for(False)
+            self._allocate(self.vl.shape[0], max(self.width, max_neighbours(self.smoothing_ratio)))
         lost = bin_particles(
             state,
             self.grid,

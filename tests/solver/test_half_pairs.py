@@ -10,7 +10,7 @@ from solver import fields as f
 from solver import material_params as mp
 from solver import step as st
 from solver.block import Block
-from solver.neighbours import gather_neighbours
+from solver.neighbours import NeighbourSearch, gather_neighbours, make_grid, max_neighbours
 from solver.thermal import THERMAL_CONDUCTION
 from tests.solver.test_momentum_correction import jittered_lattice
 from tests.solver.test_physics_gradient import DX
@@ -91,9 +91,10 @@ def test_half_pairs_give_the_full_list_result(corrected, frozen, blocks):
         assert abs(np.sum(mass * half[f.AX])) < 1e-12 * scale
 
 
-def test_half_verlet_list_is_the_upper_half_with_the_full_count():
+def test_half_verlet_list_is_the_upper_half_with_its_own_count():
     """gather_neighbours(half=True) lists each pair once, under its lower index, and returns
-    the count of the full list (so the overflow and collapse checks do not change)."""
+    the largest count a row of that list had to hold; a row too narrow is counted in full
+    and stored up to its width (the caller widens the list)."""
     b = random_block(True)
     ns = b.ns
     n = b.state.shape[1]
@@ -102,11 +103,34 @@ def test_half_verlet_list_is_the_upper_half_with_the_full_count():
     vl_half, vnn_half = np.zeros_like(ns.vl), np.zeros_like(ns.vnn)
     most_full = gather_neighbours(*args, vl_full, vnn_full, ns.r_list)
     most_half = gather_neighbours(*args, vl_half, vnn_half, ns.r_list, -1, True)
-    assert most_half == most_full == vnn_full.max()
+    assert most_full == vnn_full.max() and most_half == vnn_half.max()
+    assert most_half < most_full <= ns.width
     for i in range(n):
         full = set(vl_full[i, : vnn_full[i]].tolist())
         assert set(vl_half[i, : vnn_half[i]].tolist()) == {j for j in full if j > i}
     assert 2 * vnn_half.sum() == vnn_full.sum()
+    narrow = most_half - 3
+    vl_narrow, vnn_narrow = np.zeros((n, narrow), dtype=ns.vl.dtype), np.zeros_like(ns.vnn)
+    assert gather_neighbours(*args, vl_narrow, vnn_narrow, ns.r_list, -1, True) == most_half
+    assert vnn_narrow.max() == narrow
+    for i in range(n):
+        assert (vl_narrow[i, : vnn_narrow[i]] == vl_half[i, : vnn_narrow[i]]).all()
+
+
+def test_lists_sized_for_half_pairs_are_half_as_wide_and_bin_widens_them():
+    """A search for half lists starts at half the room of a full one, with half its collapse
+    bound; `bin` (the full list, set-up and tests) widens it to a full search first."""
+    grid = make_grid(0.0, 1e-3, 0.0, 1e-3, 1.5e-5, 1e-5)
+    full = NeighbourSearch(100, grid, 1.5, 1e-5)
+    half = NeighbourSearch(100, grid, 1.5, 1e-5, half=True)
+    assert half.width == max_neighbours(1.5, True) < 0.6 * full.width
+    assert half.collapse_width == full.collapse_width // 2
+    rng = np.random.default_rng(3)
+    state = np.zeros((f.N_STATE, 100))
+    state[f.X], state[f.Y] = rng.uniform(0.0, 1e-3, (2, 100))
+    half.bin(state)
+    assert not half.half and half.width == full.width
+    assert half.collapse_width == full.collapse_width
 
 
 @pytest.mark.parametrize("blocks", [0, 1, 2])

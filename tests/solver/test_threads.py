@@ -88,12 +88,16 @@ def test_trajectory_does_not_depend_on_the_executing_threads():
             numba.set_num_threads(executing)
             buffers = [np.zeros(700) for _ in range(4)]
             ns = block.ns
-            done, why = ch.run_chunk(
-                block.state, block.work, block.temp, block.dmg, ns.grid, ns.cell_start,
-                ns.cell_count, ns.cell_particles, ns.particle_cell, *ns.lists(), block.mat,
-                block.opts, block.tool, block.ledger, block.penetration, block.clock, np.inf,
-                *buffers, side,
-            )  # fmt: skip
+            done, why = 0, ch.NEIGHBOUR_OVERFLOW
+            while why == ch.NEIGHBOUR_OVERFLOW:  # the bar compresses at the wall: widen, resume
+                n, why = ch.run_chunk(
+                    block.state, block.work, block.temp, block.dmg, ns.grid, ns.cell_start,
+                    ns.cell_count, ns.cell_particles, ns.particle_cell, *ns.lists(), block.mat,
+                    block.opts, block.tool, block.ledger, block.penetration, block.clock, np.inf,
+                    *(b[done:] for b in buffers), side,
+                )  # fmt: skip
+                done += int(n)
+                assert why != ch.NEIGHBOUR_OVERFLOW or ns.grow()
             assert done == 700 and why == ch.BUFFER_FULL
             finals.append((block.state.copy(), buffers[0].copy(), block.ledger.copy()))
     finally:
