@@ -51,9 +51,8 @@ def make_grid(x_min, x_max, y_min, y_max, h, dx):
 # Width of the lists: the lattice points inside r_list, π (r_list/dx)² (half of them for a
 # half list, each pair once), with 20 % headroom; a list that fills up is widened by half
 # (`NeighbourSearch.grow`) up to COLLAPSE_FACTOR × that count, beyond which the particles have
-# collapsed (a diagnosed instability). Only the first vnn[i] entries of a row are read, but the
-# rows are as wide as the lists: a half list in rows sized for the full one was ~60 % padding
-# that the pair passes stream through (docs/performance.md, session 15).
+# collapsed (a diagnosed instability). A half list in rows sized for the full one (49 slots
+# for ~18 used) cost 15 % at 400k particles (docs/performance.md, session 15).
 LIST_HEADROOM = 1.2
 COLLAPSE_FACTOR = 4.0
 
