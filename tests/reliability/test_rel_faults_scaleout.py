@@ -31,7 +31,7 @@ START_S = 240  # a fresh worker imports Numba and loads the cached kernels: slow
 STUDY_S = 420
 # Each run must last several progress writes (FAULT_SETTINGS: one per 0.2 s at most) so the
 # fault lands while it is running: the default 0.1 mm cut takes ~0.12 s on a fast core and
-# was over before a poll saw it; 1 mm takes ~1 s there (~2.5 s on the slower machine kind).
+# was over before a poll saw it; 1 mm takes ~1 s there (by estimate ~2.5 s on the Zen 3 kind).
 CUT_LENGTH_MM = 1.0
 
 
