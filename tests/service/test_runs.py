@@ -274,7 +274,7 @@ def test_each_replicate_is_its_own_task(stack) -> None:
     from worker.studies import study_summary
 
     url = stack.database_url
-    study_id, run_ids = _study(url, {**l4_request_cut(MID_RUN_CUT_MM), "replicates": 2})
+    study_id, run_ids = _study(url, {**copy.deepcopy(L4_REQUEST), "replicates": 2})
     run_id = run_ids[0]
     assert enqueue_run(run_id) == 2 and queued_messages(stack) == 2
     assert [r.status for r in _replicates(url, run_id)] == ["queued", "queued"]
