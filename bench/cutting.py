@@ -139,8 +139,9 @@ def profile_steps(run: CuttingRun, steps: int) -> dict[str, float]:
         t2s = time.perf_counter()
         if o[st.O_ART_STRESS] > 0.0 and o[st.O_AS_SMOOTH] != 0.0:
             smoothed_artificial_stress(
-                s, w, side, ns.nbr, ns.nnb, ns.nb_w, o[st.O_H], o[st.O_ART_STRESS], half
-            )
+                s, w, side, ns.nbr, ns.nnb, ns.nb_w, o[st.O_H], o[st.O_ART_STRESS], half, -1,
+                int(o[st.O_PREFETCH]),
+            )  # fmt: skip
         t3 = time.perf_counter()
         force_pass(s, w, run.temp, ns.nbr, ns.nnb, ns.nb_dwr, ns.nb_w, run.mat, o)
         t4 = time.perf_counter()

@@ -21,6 +21,7 @@ from numba import njit, prange
 from solver import fields as f
 from solver.fastmath import PAIR_FASTMATH
 from solver.kernel import w
+from solver.prefetch import prefetch, prefetch_columns
 
 EPSILON = 0.3
 EXPONENT_N = 4
@@ -60,12 +61,34 @@ def artificial_stress(sig_xx, sig_yy, sig_xy, rho, epsilon):
     return rxx, ryy, rxy
 
 
+# the rows smoothed_stress_block reads of both particles of a pair, and the sums it adds to
+SMOOTHING_PF_STATE = (f.MASS, f.RHO, f.P, f.SXX, f.SYY, f.SXY)
+SMOOTHING_SUMS = (f.RXX, f.RYY, f.RXY, f.RHO_NEW)
+
+
 @njit(cache=True, fastmath=PAIR_FASTMATH)
-def smoothed_stress_block(state, work, side_b, nbr, nnb, nb_w, w0, n, lo, hi, half):
+def smoothed_stress_block(state, work, side_b, nbr, nnb, nb_w, w0, n, lo, hi, half, pf=0):
     """Σ_j V_j σ_j W_ij (rows RXX, RYY, RXY) and Σ_j V_j W_ij (row RHO_NEW) of the particles
     lo ≤ i < hi, self term included; on the half list each pair adds to both particles, into
-    work (j < hi) or side_b (j ≥ hi), as step.gradient_half_block does."""
+    work (j < hi) or side_b (j ≥ hi), as step.gradient_half_block does. `pf`: the prefetch
+    distance (prefetch.py; 0 = none)."""
+    n_all = state.shape[1]
     for i in range(lo, hi):
+        if pf > 0:  # as step.force_half_block
+            ip = i + pf
+            if (i & 7) == 0:
+                if ip < n_all:
+                    prefetch_columns(state, SMOOTHING_PF_STATE, work, SMOOTHING_SUMS, ip)
+                if nnb[i] > 0:
+                    jl = nbr[i, nnb[i] - 1] + pf
+                    if jl < n_all:
+                        prefetch_columns(state, SMOOTHING_PF_STATE, work, SMOOTHING_SUMS, jl)
+            if ip < hi:
+                prefetch(nbr, (ip, 0))
+                prefetch(nbr, (ip, 12))
+                prefetch(nb_w, (ip, 0))
+                prefetch(nb_w, (ip, 6))
+                prefetch(nb_w, (ip, 12))
         vi = state[f.MASS, i] / state[f.RHO, i]
         pi = state[f.P, i]
         sxi = state[f.SXX, i] - pi
@@ -107,11 +130,13 @@ def smoothed_stress_block(state, work, side_b, nbr, nnb, nb_w, w0, n, lo, hi, ha
 
 
 @njit(cache=True, fastmath=False, parallel=True)
-def smoothed_artificial_stress(state, work, side, nbr, nnb, nb_w, h, epsilon, half, n_active=-1):
+def smoothed_artificial_stress(
+    state, work, side, nbr, nnb, nb_w, h, epsilon, half, n_active=-1, prefetch_distance=0
+):
     """R_i = R(σ̄_i) (module docstring) into work[RXX..RXY] for the particles i < n_active (all
     when n_active < 0), after the constitutive pass; `nbr` the gradient pass's list of this
     step (half or full, as `half` says), `side` the half-pair passes' rows (zero between
-    passes, left zero)."""
+    passes, left zero); `prefetch_distance` as step.O_PREFETCH (half lists only)."""
     n = state.shape[1] if n_active < 0 else n_active
     w0 = w(0.0, h)
     for i in prange(n):
@@ -124,12 +149,14 @@ def smoothed_artificial_stress(state, work, side, nbr, nnb, nb_w, h, epsilon, ha
         for i in prange(n):
             smoothed_stress_block(state, work, side[0], nbr, nnb, nb_w, w0, n, i, i + 1, False)
     elif blocks == 1:
-        smoothed_stress_block(state, work, side[0], nbr, nnb, nb_w, w0, n, 0, n, half)
+        smoothed_stress_block(
+            state, work, side[0], nbr, nnb, nb_w, w0, n, 0, n, half, prefetch_distance
+        )
     else:
         for b in prange(blocks):
             smoothed_stress_block(
                 state, work, side[b], nbr, nnb, nb_w, w0, n, b * n // blocks,
-                (b + 1) * n // blocks, half,
+                (b + 1) * n // blocks, half, prefetch_distance,
             )  # fmt: skip
     for i in prange(n):
         if blocks > 1:

@@ -111,8 +111,9 @@ def run_chunk(
         w_plastic = constitutive_pass(state, work, temp, dmg, mat, opts, dt, n_active)
         if smooth_as:
             smoothed_artificial_stress(
-                state, work, side, nbr, nnb, nb_w, h, opts[st.O_ART_STRESS], half, n_active
-            )
+                state, work, side, nbr, nnb, nb_w, h, opts[st.O_ART_STRESS], half, n_active,
+                int(opts[st.O_PREFETCH]),
+            )  # fmt: skip
         if half:
             st.force_pass_half(state, work, side, temp, nbr, nnb, nb_dwr, nb_w, mat, opts, n_active)
         else:

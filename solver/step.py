@@ -39,6 +39,7 @@ from solver.artificial_viscosity import monaghan_pi
 from solver.contact import contact_force
 from solver.fastmath import PAIR_FASTMATH
 from solver.kernel import kernel_pair, sigma_2d
+from solver.prefetch import prefetch, prefetch_columns
 from solver.thermal import (
     FRICTION_HEAT_TO_WORKPIECE,
     THERMAL_CONDUCTION,
@@ -72,7 +73,8 @@ O_HALF_PAIRS = 19  # 1 = the half-pair passes (below), each pair once (driver.op
 O_SURFACE_CORRECTION = 20  # 1 = quadratic MLS gradient at free-surface particles
 O_AS_SMOOTH = 21  # 1 = R from the kernel-smoothed stress (artificial_stress.py)
 O_FRICTION_PREDICTED = 22  # 1 = friction on the predicted slip v_rel + Δt a (contact.py)
-O_SIZE = 23
+O_PREFETCH = 23  # prefetch distance of the half-pair passes, particles (0 = off; prefetch.py)
+O_SIZE = 24
 
 # Correction-matrix eigenvalue below which a particle counts as free surface (interior ≈ 1,
 # a flat free surface ≈ 0.5), and the floor the matrix is lifted to before inversion.
@@ -474,6 +476,12 @@ def force_pass(state, work, temp, nbr, nnb, nb_dwr, nb_w, mat, opts, n_active=-1
 HALF_SIDE_ROWS = 7
 GRADIENT_SUMS = (f.LXX, f.LXY, f.LYY, f.GXX, f.GXY, f.GYX, f.GYY)  # M_i, G_i while summing
 FORCE_SUMS = (f.AX, f.AY, f.DE, f.VISC_DE, f.XSPH_X, f.XSPH_Y, f.DT_COND)
+# the rows the half-pair passes read of both particles of a pair, besides their sums: what
+# they prefetch ahead (prefetch.py)
+GRADIENT_PF_STATE = (f.X, f.Y, f.VX, f.VY, f.MASS, f.RHO)
+FORCE_PF_STATE = (f.X, f.Y, f.VX, f.VY, f.RHO, f.MASS, f.FIXED)
+FORCE_PF_WORK = FORCE_SUMS + (f.SIG_XX, f.SIG_YY, f.SIG_XY, f.LXX, f.LXY, f.LYY)
+FORCE_PF_WORK = FORCE_PF_WORK + (f.RXX, f.RYY, f.RXY)
 
 
 def half_side_buffer(threads: int, n: int) -> np.ndarray:
@@ -492,10 +500,29 @@ def gradient_half_block(state, work, side_b, vl, vnn, nbr, nnb, nb_dwr, nb_w, op
     inv_h = 1.0 / h
     sigma = sigma_2d(h)
     r2_max = 4.0 * h * h
+    pf = int(opts[O_PREFETCH])
+    n_all = state.shape[1]
     for i in range(lo, hi):
         for r in GRADIENT_SUMS:
             work[r, i] = 0.0
     for i in range(lo, hi):
+        if pf > 0:  # hints only (prefetch.py): i's rows, the j front's rows, i's list rows
+            ip = i + pf
+            if (i & 7) == 0:
+                if ip < n_all:
+                    prefetch_columns(state, GRADIENT_PF_STATE, work, GRADIENT_SUMS, ip)
+                if vnn[i] > 0:
+                    jl = vl[i, vnn[i] - 1] + pf
+                    if jl < n_all:
+                        prefetch_columns(state, GRADIENT_PF_STATE, work, GRADIENT_SUMS, jl)
+            if ip < hi:
+                prefetch(vl, (ip, 0))
+                prefetch(vl, (ip, 16))
+                prefetch(nbr, (ip, 0))
+                prefetch(nb_dwr, (ip, 0))
+                prefetch(nb_dwr, (ip, 8))
+                prefetch(nb_w, (ip, 0))
+                prefetch(nb_w, (ip, 8))
         xi = state[f.X, i]
         yi = state[f.Y, i]
         vxi = state[f.VX, i]
@@ -607,10 +634,30 @@ def force_half_block(state, work, side_b, temp, nbr, nnb, nb_dwr, nb_w, mat, opt
     conduct = opts[O_THERMAL] == THERMAL_CONDUCTION
     k_th = mat[mp.CONDUCTIVITY]
     momentum_correct = opts[O_MOMENTUM_CORRECTION] != 0.0
+    pf = int(opts[O_PREFETCH])
+    n_all = state.shape[1]
     for i in range(lo, hi):
         for r in FORCE_SUMS:
             work[r, i] = 0.0
     for i in range(lo, hi):
+        if pf > 0:  # as in gradient_half_block
+            ip = i + pf
+            if (i & 7) == 0:
+                if ip < n_all:
+                    prefetch_columns(state, FORCE_PF_STATE, work, FORCE_PF_WORK, ip)
+                if nnb[i] > 0:
+                    jl = nbr[i, nnb[i] - 1] + pf
+                    if jl < n_all:
+                        prefetch_columns(state, FORCE_PF_STATE, work, FORCE_PF_WORK, jl)
+            if ip < hi:
+                prefetch(nbr, (ip, 0))
+                prefetch(nbr, (ip, 12))
+                prefetch(nb_dwr, (ip, 0))
+                prefetch(nb_dwr, (ip, 6))
+                prefetch(nb_dwr, (ip, 12))
+                prefetch(nb_w, (ip, 0))
+                prefetch(nb_w, (ip, 6))
+                prefetch(nb_w, (ip, 12))
         xi = state[f.X, i]
         yi = state[f.Y, i]
         vxi = state[f.VX, i]

@@ -1,0 +1,53 @@
+"""Software prefetch in the half-pair passes (solver/prefetch.py) is a hint only: the passes
+and a short cut give bit for bit the same numbers with it and without, at any distance,
+including one that reaches past the end of every array."""
+
+import numpy as np
+import pytest
+
+from solver import step as st
+from solver.artificial_stress import smoothed_artificial_stress
+from solver.prefetch import PREFETCH_DISTANCE, last_level_cache_bytes, prefetch_distance
+from tests.solver.test_freezing import advance, small_run
+from tests.solver.test_half_pairs import passes, random_block
+
+
+def pair_passes(b, blocks, distance):
+    b.opts[st.O_PREFETCH] = distance
+    work, nbr, nnb = passes(b, blocks, -1)
+    n = b.state.shape[1]
+    side = np.zeros((blocks, st.HALF_SIDE_ROWS, n if blocks > 1 else 1))
+    smoothed_artificial_stress(
+        b.state, work, side, nbr, nnb, b.ns.nb_w, b.h, 0.3, True, -1, distance
+    )
+    return work, nbr, nnb
+
+
+@pytest.mark.parametrize("blocks", [1, 3])
+def test_pair_passes_are_bit_identical_with_and_without_prefetch(blocks):
+    b = random_block(True)
+    assert b.opts[st.O_PREFETCH] == PREFETCH_DISTANCE > 0  # what a run uses
+    off = pair_passes(b, blocks, 0)
+    for distance in (1, PREFETCH_DISTANCE, 10 * b.state.shape[1]):
+        on = pair_passes(b, blocks, distance)
+        for a, c in zip(off, on, strict=True):
+            assert np.array_equal(a, c)
+
+
+def test_a_cut_is_bit_identical_with_and_without_prefetch():
+    off = small_run(freeze=False, length_mm=0.05)
+    on = small_run(freeze=False, length_mm=0.05)
+    assert off.opts[st.O_PREFETCH] == 0  # a small run's arrays fit in the cache
+    on.opts[st.O_PREFETCH] = PREFETCH_DISTANCE
+    advance(off, 0.3)
+    advance(on, 0.3)
+    assert np.array_equal(off.state, on.state)
+    assert np.array_equal(off.work, on.work)
+    assert off.particle_updates == on.particle_updates > 0
+
+
+def test_prefetch_only_where_the_arrays_do_not_fit_in_the_cache():
+    llc = last_level_cache_bytes()
+    assert llc >= 1024 * 1024  # read from sysfs, or the 32 MiB fallback
+    assert prefetch_distance(llc // 2) == 0
+    assert prefetch_distance(2 * llc) == PREFETCH_DISTANCE
