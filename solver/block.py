@@ -18,6 +18,7 @@ from solver import step as st
 from solver.driver import PARALLEL_MIN_PARTICLES, chunk_side, options
 from solver.kernel import SUPPORT
 from solver.neighbours import NeighbourSearch, make_grid
+from solver.prefetch import prefetch_distance
 from solver.thermal import THERMAL_CONDUCTION, THERMAL_OFF
 from solver.timestep import heat_dt_limit, stable_dt, wave_speed_m_s
 
@@ -72,6 +73,8 @@ class Block:
         self.ns = NeighbourSearch(
             n, grid, smoothing_ratio, dx_m, half=bool(ch.half_lists(self.opts))
         )
+        # prefetch hints where the step's arrays stream from memory (prefetch.py)
+        self.opts[st.O_PREFETCH] = prefetch_distance(self.state, self.work, *self.ns.lists())
         v_max = float(np.hypot(state[f.VX], state[f.VY]).max())
         dt0 = stable_dt(phys["cfl"], self.h, c, v_max, heat_dt)
         self.clock = np.array([0.0, dt0, 0.0, dt0])

@@ -185,9 +185,7 @@ class CuttingRun:
         self.compile_s = 0.0
         self.use_threads(numba.get_num_threads())
         # prefetch hints where the step's arrays stream from memory (prefetch.py)
-        self.opts[st.O_PREFETCH] = prefetch_distance(
-            self.state.nbytes + self.work.nbytes + sum(a.nbytes for a in self.ns.lists())
-        )
+        self.opts[st.O_PREFETCH] = prefetch_distance(self.state, self.work, *self.ns.lists())
         self.wall_s = 0.0
         self.max_contact_temp = -math.inf
         self.freeze_on = bool(phys["freeze"])
@@ -575,7 +573,7 @@ def options(h, dx, phys, thermal, damage_on, friction, d0, wave_speed, heat_dt) 
     # 0 takes the full-list passes: the same equations, kept for A/B timing and the tests)
     o[st.O_HALF_PAIRS] = 1.0
     # the half-pair passes hint the lines they will read this far ahead (prefetch.py; 0: none;
-    # CuttingRun sets it by the size of its arrays); the results do not depend on it
+    # CuttingRun and Block set it by the size of their arrays); the results do not depend on it
     o[st.O_PREFETCH] = PREFETCH_DISTANCE
     if phys.get("surface_correction", False):
         # the quadratic-MLS surface gradient (step.surface_gradient) runs in the full-list passes

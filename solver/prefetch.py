@@ -86,10 +86,10 @@ def last_level_cache_bytes() -> int:
     return best or LLC_FALLBACK_BYTES
 
 
-def prefetch_distance(run_bytes: int) -> int:
-    """The distance a run with `run_bytes` of arrays uses: PREFETCH_DISTANCE where they do
-    not fit in the last-level cache, else 0 (no hints)."""
-    return PREFETCH_DISTANCE if run_bytes > last_level_cache_bytes() else 0
+def prefetch_distance(*arrays) -> int:
+    """The distance a run whose step streams `arrays` (state, work, the lists) uses:
+    PREFETCH_DISTANCE where they do not fit in the last-level cache together, else 0."""
+    return PREFETCH_DISTANCE if sum(a.nbytes for a in arrays) > last_level_cache_bytes() else 0
 
 
 @njit(cache=True)

@@ -26,7 +26,7 @@ def pair_passes(b, blocks, distance):
 @pytest.mark.parametrize("blocks", [1, 3])
 def test_pair_passes_are_bit_identical_with_and_without_prefetch(blocks):
     b = random_block(True)
-    assert b.opts[st.O_PREFETCH] == PREFETCH_DISTANCE > 0  # what a run uses
+    assert b.opts[st.O_PREFETCH] == 0  # a small block's arrays fit in the cache
     off = pair_passes(b, blocks, 0)
     for distance in (1, PREFETCH_DISTANCE, 10 * b.state.shape[1]):
         on = pair_passes(b, blocks, distance)
@@ -49,5 +49,7 @@ def test_a_cut_is_bit_identical_with_and_without_prefetch():
 def test_prefetch_only_where_the_arrays_do_not_fit_in_the_cache():
     llc = last_level_cache_bytes()
     assert llc >= 1024 * 1024  # read from sysfs, or the 32 MiB fallback
-    assert prefetch_distance(llc // 2) == 0
-    assert prefetch_distance(2 * llc) == PREFETCH_DISTANCE
+    half = np.zeros(llc // 16)  # llc / 2 bytes
+    assert prefetch_distance(half) == 0
+    assert prefetch_distance(half, half, half) == PREFETCH_DISTANCE
+    assert PREFETCH_DISTANCE > 0
