@@ -25,10 +25,13 @@ never faults and changes no result (tests/solver/test_prefetch.py).
 
 from pathlib import Path
 
-from llvmlite import ir
 from numba import njit, types
 from numba.core import cgutils
 from numba.extending import intrinsic
+
+# LLVM's IR types as Numba's code generator holds them (architecture.md: the solver imports
+# numpy and numba only)
+ir = cgutils.ir
 
 
 @intrinsic
