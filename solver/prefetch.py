@@ -16,9 +16,10 @@ each pass hints, `distance` particles ahead:
 - the first lines of i + distance's list rows (~13 of 28 entries used in the step list).
 
 Measured in one process, alternating (bench/prefetch_ab.py, docs/performance.md): +8 to +12 %
-PU/s at 100k and 400k particles, nothing at 25k, −1.5 % at 4.8k. Written inline in each pass:
-the same hints behind `inline="always"` helpers measured slower (on/off 0.91–0.96 at 25k,
-0.96–1.04 at 400k, against 1.01–1.06 and 1.10–1.12 inline).
+PU/s at 100k and 400k particles, +1 to +5 % at 25k, −1.5 % at 4.8k. Written out in each pass
+(the same few lines three times): the same hints behind helpers measured slower, on/off
+0.91–0.96 at 25k and 0.96–1.04 at 400k with `inline="always"` ones, 0.86 / 0.91 with one
+plain `@njit` helper for the two fronts (a noisy hour), against 1.01–1.16 and 1.10–1.12 inline.
 `prefetch` is LLVM's `llvm.prefetch` (read, high locality, data) on one element's address: it
 never faults and changes no result (tests/solver/test_prefetch.py).
 """
