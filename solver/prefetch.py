@@ -24,6 +24,7 @@ plain `@njit` helper for the two fronts (a noisy hour), against 1.01–1.16 and 
 never faults and changes no result (tests/solver/test_prefetch.py).
 """
 
+import functools
 from pathlib import Path
 
 from numba import njit, types
@@ -62,8 +63,8 @@ def prefetch(typingctx, arr, idx):
 
 
 # Particles ahead of the current one. 32, 64 and 128 gave the same gain (in one process,
-# alternating: docs/performance.md); 64 particles are ~1.5 µs of a pair pass, about the
-# latency of a few DRAM accesses in flight.
+# alternating: docs/performance.md): 64 particles are ~10 µs of a pair pass, far more than a
+# memory latency, and the ~25 rows' lines they hint (~13 kB) far less than the L2 holds.
 PREFETCH_DISTANCE = 64
 # Inside the last-level cache the hints only cost instructions (−1.5 % at 4.8k particles, 5 MB
 # of arrays; +1 to +5 % at 25k, 27 MB in a 32 MiB L3; +8 to +12 % at 100k and 400k, 105 and
@@ -71,6 +72,7 @@ PREFETCH_DISTANCE = 64
 LLC_FALLBACK_BYTES = 32 * 1024 * 1024
 
 
+@functools.cache
 def last_level_cache_bytes() -> int:
     """The largest data or unified CPU cache of cpu0 (Linux sysfs), LLC_FALLBACK_BYTES where
     it cannot be read."""
