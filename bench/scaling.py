@@ -10,6 +10,11 @@ case (so the 4.8k case runs ~520 steps: 100 of them take ~0.07 s on two threads,
 to time), `--repeats` times in a row, and the median timing is reported (every timing is in
 the JSON). Printed: PU/s per case, PU/s relative to the ~25k case, and the 2-thread parallel
 efficiency PU/s(2) / (2 PU/s(1)).
+
+`--paired`: instead, per case, one run on one thread and one on two, brought to contact, then
+timed in alternate turns (`--repeats` rounds, the order swapped every round): the efficiency of
+each round and their median and range. Whole processes and minutes apart differ by up to
+±25 % on these 2-vCPU machines; a round's two timings are seconds apart.
 """
 
 from __future__ import annotations
@@ -17,6 +22,7 @@ from __future__ import annotations
 import argparse
 import json
 import platform
+import statistics
 import sys
 from datetime import UTC, datetime
 from pathlib import Path
@@ -24,10 +30,37 @@ from pathlib import Path
 import numba
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from cutting import measure  # noqa: E402  (bench/ is not a package)
+from cutting import advance_to_contact, make_run, measure, timed_steps  # noqa: E402
 
 CASES = [(13, None), (30, None), (60, None), (100, 0.9)]  # (ppc, cut length mm)
 REFERENCE_PARTICLES = 25_110  # the ppc 30 case: every case is timed over --steps of its work
+
+
+def paired_efficiency(ppc, length, steps, min_updates, rounds) -> dict:
+    """One run per thread count (1, 2) of the case, timed in alternate turns."""
+    runs = {}
+    for t in (1, 2):
+        runs[t] = make_run(None, ppc, length)
+        runs[t].use_threads(t, min_particles=0)
+        advance_to_contact(runs[t])
+    n = runs[1].state.shape[1]
+    steps = max(steps, -(-min_updates // n))
+    pu = {1: [], 2: []}
+    for k in range(rounds):
+        for t in (1, 2) if k % 2 == 0 else (2, 1):
+            done, wall, _ = timed_steps(runs[t], steps)
+            pu[t].append(n * done / wall)
+    eff = [b / (2.0 * a) for a, b in zip(pu[1], pu[2], strict=True)]
+    return {
+        "ppc": ppc,
+        "particles": n,
+        "steps_per_timing": steps,
+        "pu_per_s_1": pu[1],
+        "pu_per_s_2": pu[2],
+        "efficiency_median": statistics.median(eff),
+        "efficiency_min": min(eff),
+        "efficiency_max": max(eff),
+    }
 
 
 def main(argv=None) -> int:
@@ -36,10 +69,28 @@ def main(argv=None) -> int:
     ap.add_argument("--threads", type=int, nargs="*", default=[1, 2])
     ap.add_argument("--ppc", type=int, nargs="*", default=None, help="only these cases")
     ap.add_argument("--repeats", type=int, default=3, help="timings per case (median kept)")
+    ap.add_argument("--paired", action="store_true", help="1 and 2 threads in alternate turns")
     ap.add_argument("--json", action="store_true")
     a = ap.parse_args(argv)
     out = sys.stderr if a.json else sys.stdout
     rows = []
+    if a.paired:
+        for ppc, length in CASES:
+            if a.ppc and ppc not in a.ppc:
+                continue
+            r = paired_efficiency(
+                ppc, length, a.steps, a.steps * REFERENCE_PARTICLES, max(2, 2 * a.repeats)
+            )
+            rows.append(r)
+            print(
+                f"ppc {ppc:3d}  {r['particles']:7d} particles  1 thr "
+                f"{statistics.median(r['pu_per_s_1']):.3e}  2 thr "
+                f"{statistics.median(r['pu_per_s_2']):.3e} PU/s  paired efficiency "
+                f"{r['efficiency_median']:.0%} ({r['efficiency_min']:.0%}–{r['efficiency_max']:.0%})",
+                file=out,
+                flush=True,
+            )
+        return _finish(a, argv, rows)
     for ppc, length in CASES:
         if a.ppc and ppc not in a.ppc:
             continue
@@ -72,6 +123,10 @@ def main(argv=None) -> int:
                 f"PU/s vs 25k {r['relative_to_25k']:.2f}",
                 file=out,
             )
+    return _finish(a, argv, rows)
+
+
+def _finish(a, argv, rows) -> int:
     meta = {
         "machine": platform.node(),
         "date": datetime.now(UTC).isoformat(timespec="seconds"),
