@@ -5,29 +5,38 @@ including one that reaches past the end of every array."""
 import numpy as np
 import pytest
 
+from solver import fields as f
 from solver import step as st
 from solver.artificial_stress import smoothed_artificial_stress
 from solver.prefetch import PREFETCH_DISTANCE, last_level_cache_bytes, prefetch_distance
 from tests.solver.test_freezing import advance, small_run
-from tests.solver.test_half_pairs import passes, random_block
+from tests.solver.test_half_pairs import random_block
 
 
 def pair_passes(b, blocks, distance):
+    """The step's three half-pair passes in chunk.run_chunk's order (gradient, smoothing,
+    force) on copies of b's work and lists; those copies."""
     b.opts[st.O_PREFETCH] = distance
-    work, nbr, nnb = passes(b, blocks, -1)
+    work = b.work.copy()
+    lists = [a.copy() for a in b.ns.lists()]
     n = b.state.shape[1]
     side = np.zeros((blocks, st.HALF_SIDE_ROWS, n if blocks > 1 else 1))
-    smoothed_artificial_stress(
-        b.state, work, side, nbr, nnb, b.ns.nb_w, b.h, 0.3, True, -1, distance
-    )
-    return work, nbr, nnb
+    st.gradient_pass_half(b.state, work, side, *lists, b.opts)
+    vl, vnn, nbr, nnb, nb_dwr, nb_w = lists
+    smoothed_artificial_stress(b.state, work, side, nbr, nnb, nb_w, b.h, 0.3, True, -1, distance)
+    st.force_pass_half(b.state, work, side, b.temp, nbr, nnb, nb_dwr, nb_w, b.mat, b.opts)
+    return [work, *lists]
 
 
 @pytest.mark.parametrize("blocks", [1, 3])
 def test_pair_passes_are_bit_identical_with_and_without_prefetch(blocks):
     b = random_block(True)
     assert b.opts[st.O_PREFETCH] == 0  # a small block's arrays fit in the cache
+    rng = np.random.default_rng(3)
+    for row in (f.SXX, f.SYY, f.SXY, f.P):  # stresses for the smoothing pass (tension somewhere)
+        b.state[row] = rng.normal(0.0, 1e9, b.state.shape[1])
     off = pair_passes(b, blocks, 0)
+    assert off[4].sum() > 0 and np.any(off[0][f.RXX] != 0.0)  # pairs listed, R smoothed
     for distance in (1, PREFETCH_DISTANCE, 10 * b.state.shape[1]):
         on = pair_passes(b, blocks, distance)
         for a, c in zip(off, on, strict=True):
