@@ -32,7 +32,7 @@ from solver.fragments import bonded_components
 from solver.kernel import w
 from solver.neighbours import NeighbourSearch, cell_order, make_grid
 from solver.outputs.energy import stored_elastic_energy
-from solver.prefetch import PREFETCH_DISTANCE, prefetch_distance
+from solver.prefetch import prefetch_distance
 from solver.thermal import THERMAL_ADIABATIC, THERMAL_CONDUCTION, THERMAL_OFF
 from solver.threads import CoreGauge
 from solver.timestep import heat_dt_limit, stable_dt, wave_speed_m_s
@@ -572,9 +572,7 @@ def options(h, dx, phys, thermal, damage_on, friction, d0, wave_speed, heat_dt) 
     # each pair evaluated once, one block of particles per thread (step.py's half-pair passes;
     # 0 takes the full-list passes: the same equations, kept for A/B timing and the tests)
     o[st.O_HALF_PAIRS] = 1.0
-    # the half-pair passes hint the lines they will read this far ahead (prefetch.py; 0: none;
-    # CuttingRun and Block set it by the size of their arrays); the results do not depend on it
-    o[st.O_PREFETCH] = PREFETCH_DISTANCE
+    # O_PREFETCH stays 0 here: CuttingRun and Block set it from the size of their arrays
     if phys.get("surface_correction", False):
         # the quadratic-MLS surface gradient (step.surface_gradient) runs in the full-list passes
         # and its pair force is the dual of the corrected form only
