@@ -14,7 +14,10 @@ efficiency PU/s(2) / (2 PU/s(1)).
 `--paired`: instead, per case, one run on one thread and one on two, brought to contact, then
 timed in alternate turns (`--repeats` rounds, the order swapped every round): the efficiency of
 each round and their median and range. Whole processes and minutes apart differ by up to
-±25 % on these 2-vCPU machines; a round's two timings are seconds apart.
+±25 % on these 2-vCPU machines; a round's two timings are seconds apart. `--host-state`
+(with `--paired`): before each round, how much cache the host lends each CPU
+(bench/host_state.py, ~0.5 s), kept with the round, and the efficiency's median over the
+rounds in which every CPU held 4 MiB and over those in which one did not.
 """
 
 from __future__ import annotations
@@ -30,14 +33,17 @@ from pathlib import Path
 import numba
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
+import host_state  # noqa: E402
 from cutting import advance_to_contact, make_run, measure, timed_steps  # noqa: E402
 
 CASES = [(13, None), (30, None), (60, None), (100, 0.9)]  # (ppc, cut length mm)
 REFERENCE_PARTICLES = 25_110  # the ppc 30 case: every case is timed over --steps of its work
+HOST_LOADS = 500_000  # per CPU and size in each round's host_state snapshot
 
 
-def paired_efficiency(ppc, length, steps, min_updates, rounds) -> dict:
-    """One run per thread count (1, 2) of the case, timed in alternate turns."""
+def paired_efficiency(ppc, length, steps, min_updates, rounds, host=False) -> dict:
+    """One run per thread count (1, 2) of the case, timed in alternate turns; `host`: a
+    host_state snapshot before each round."""
     runs = {}
     for t in (1, 2):
         runs[t] = make_run(None, ppc, length)
@@ -46,11 +52,21 @@ def paired_efficiency(ppc, length, steps, min_updates, rounds) -> dict:
     n = runs[1].state.shape[1]
     steps = max(steps, -(-min_updates // n))
     pu = {1: [], 2: []}
+    states = []
     for k in range(rounds):
+        if host:
+            states.append(host_state.snapshot(loads=HOST_LOADS))
         for t in (1, 2) if k % 2 == 0 else (2, 1):
             done, wall, _ = timed_steps(runs[t], steps)
             pu[t].append(n * done / wall)
     eff = [b / (2.0 * a) for a, b in zip(pu[1], pu[2], strict=True)]
+    by_state = {}
+    if host:
+        for key, holds in (("held", True), ("not_held", False)):
+            e = [x for x, s in zip(eff, states, strict=True) if s["holds_probe"] == holds]
+            by_state[f"efficiency_median_{key}"] = statistics.median(e) if e else None
+            by_state[f"rounds_{key}"] = len(e)
+        by_state["host_state"] = states
     return {
         "ppc": ppc,
         "particles": n,
@@ -60,6 +76,7 @@ def paired_efficiency(ppc, length, steps, min_updates, rounds) -> dict:
         "efficiency_median": statistics.median(eff),
         "efficiency_min": min(eff),
         "efficiency_max": max(eff),
+        **by_state,
     }
 
 
@@ -70,6 +87,9 @@ def main(argv=None) -> int:
     ap.add_argument("--ppc", type=int, nargs="*", default=None, help="only these cases")
     ap.add_argument("--repeats", type=int, default=3, help="timings per case (median kept)")
     ap.add_argument("--paired", action="store_true", help="1 and 2 threads in alternate turns")
+    ap.add_argument(
+        "--host-state", action="store_true", help="with --paired: the host's cache share per round"
+    )
     ap.add_argument("--json", action="store_true")
     a = ap.parse_args(argv)
     out = sys.stderr if a.json else sys.stdout
@@ -79,8 +99,9 @@ def main(argv=None) -> int:
             if a.ppc and ppc not in a.ppc:
                 continue
             r = paired_efficiency(
-                ppc, length, a.steps, a.steps * REFERENCE_PARTICLES, max(2, 2 * a.repeats)
-            )
+                ppc, length, a.steps, a.steps * REFERENCE_PARTICLES, max(2, 2 * a.repeats),
+                a.host_state,
+            )  # fmt: skip
             rows.append(r)
             print(
                 f"ppc {ppc:3d}  {r['particles']:7d} particles  1 thr "
@@ -90,6 +111,16 @@ def main(argv=None) -> int:
                 file=out,
                 flush=True,
             )
+            if a.host_state:
+                held, other = r["efficiency_median_held"], r["efficiency_median_not_held"]
+                print(
+                    f"          every CPU held {host_state.PROBE_MIB:g} MiB in "
+                    f"{r['rounds_held']} rounds (median "
+                    f"{'—' if held is None else f'{held:.0%}'}), not in {r['rounds_not_held']} "
+                    f"(median {'—' if other is None else f'{other:.0%}'})",
+                    file=out,
+                    flush=True,
+                )
         return _finish(a, argv, rows)
     for ppc, length in CASES:
         if a.ppc and ppc not in a.ppc:
