@@ -2,25 +2,16 @@
 line of the buffer once per lap, in a scattered order, and a probe leaves the process's CPU
 mask as it found it. (The latencies themselves are the host's, not tested.)"""
 
-import importlib.util
 import math
 import os
-from pathlib import Path
 
 import numpy as np
 
-BENCH = Path(__file__).resolve().parents[2] / "bench" / "host_state.py"
-
-
-def load_bench():
-    spec = importlib.util.spec_from_file_location("bench_host_state", BENCH)
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
+from tests.solver.bench_scripts import load
 
 
 def test_the_chain_is_one_cycle_over_every_line():
-    hs = load_bench()
+    hs = load("host_state")
     nxt = hs.chain(0.25)  # 4 096 lines
     lines = nxt.size // hs.LINE_INTS
     assert lines == 4096
@@ -38,7 +29,7 @@ def test_the_chain_is_one_cycle_over_every_line():
 
 
 def test_a_probe_restores_the_cpu_mask_and_reports_each_cpu():
-    hs = load_bench()
+    hs = load("host_state")
     mask = os.sched_getaffinity(0)
     s = hs.snapshot(mib=(hs.PROBE_MIB, hs.MEMORY_MIB), loads=20_000)
     assert os.sched_getaffinity(0) == mask

@@ -6,25 +6,16 @@ Three timed steps after the warm-up step are free flight (the bar starts 4 dx ab
 and Δt stays the initial CFL step — numbers a broken scene or a broken loop would not give.
 """
 
-import importlib.util
 import json
 import math
-from pathlib import Path
 
 import pytest
 
-BENCH = Path(__file__).resolve().parents[2] / "bench" / "taylor_bar.py"
-
-
-def load_bench():
-    spec = importlib.util.spec_from_file_location("bench_taylor_bar", BENCH)
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
+from tests.solver.bench_scripts import load
 
 
 def test_taylor_bar_bench_runs_steps_and_prints_the_json_line(capsys):
-    bench = load_bench()
+    bench = load("taylor_bar")
     bench.main(["--scale", "1", "--steps", "3", "--threads", "1", "--json"])
     r = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
     assert {"particles", "steps", "wall_s", "pu_per_s"} <= r.keys()
