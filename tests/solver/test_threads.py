@@ -15,7 +15,7 @@ from solver import fields as f
 from solver import step as st
 from solver import threads
 from solver.threads import CoreGauge
-from tests.solver.test_bench_taylor_bar import load_bench
+from tests.solver.bench_scripts import load
 
 two_threads = pytest.mark.skipif(
     numba.config.NUMBA_NUM_THREADS < 2, reason="needs Numba built with two threads or more"
@@ -78,7 +78,7 @@ def test_trajectory_does_not_depend_on_the_executing_threads():
     """Two blocks of the half-pair passes run on one thread and on two: the same state to the
     last bit after 700 steps of the Taylor bar (impact on the wall and yielding after ~210),
     while the prange totals (wall force, energies) may differ by round-off."""
-    bench = load_bench()
+    bench = load("taylor_bar")
     finals = []
     outer = numba.get_num_threads()
     try:
