@@ -16,8 +16,9 @@ timed in alternate turns (`--repeats` rounds, the order swapped every round): th
 each round and their median and range. Whole processes and minutes apart differ by up to
 ±25 % on these 2-vCPU machines; a round's two timings are seconds apart. `--host-state`
 (with `--paired`): before each round, how much cache the host lends each CPU
-(bench/host_state.py, ~0.5 s), kept with the round, and the efficiency's median over the
-rounds in which every CPU held 4 MiB and over those in which one did not.
+(bench/host_state.py, ~0.5 s; its 64 MiB lap also evicts the cut's arrays, so each round's
+first timing starts from memory, a few ms of ~1 s), kept with the round, and the efficiency's
+median over the rounds in which every CPU held 4 MiB and over those in which one did not.
 """
 
 from __future__ import annotations
