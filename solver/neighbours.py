@@ -21,12 +21,19 @@ from numba import njit, prange
 
 from solver import fields as f
 
-# grid = float64 [x0, y0, cell size, nx, ny]
+# grid = float64 [x0, y0, cell size, nx, ny, order]
 G_X0 = 0
 G_Y0 = 1
 G_CELL = 2
 G_NX = 3
 G_NY = 4
+# 0: cells numbered row by row (id = row · nx + column), 1: column by column (column · ny + row).
+# The particles are kept sorted by cell id (cell_order), and a half list reaches about one line
+# of cells ahead, so lines along the body's shorter extent keep neighbours closer in memory and
+# put fewer pairs across the boundary between two threads' blocks (docs/performance.md, session
+# 18: the 4.8k-particle cut, 38 × 13 occupied cells, reaches 496 particles ahead row by row and
+# 160 column by column).
+G_ORDER = 5
 
 
 # Verlet skin in units of the initial spacing: the list is rebuilt every ~skin/(2 |v|max Δt)
@@ -40,12 +47,28 @@ def list_radius(h, dx):
     return 2.0 * h + SKIN_DX * dx
 
 
-def make_grid(x_min, x_max, y_min, y_max, h, dx):
-    """Grid over the box [x_min, x_max] × [y_min, y_max] with cells of side r_list = 2h + skin."""
+def make_grid(x_min, x_max, y_min, y_max, h, dx, columns_first=False):
+    """Grid over the box [x_min, x_max] × [y_min, y_max] with cells of side r_list = 2h + skin,
+    numbered column by column when `columns_first` (for a body wider than high), else row by
+    row."""
     cell = list_radius(h, dx) * (1.0 + 1e-9)
     nx = max(1, math.ceil((x_max - x_min) / cell))
     ny = max(1, math.ceil((y_max - y_min) / cell))
-    return np.array([x_min, y_min, cell, nx, ny], dtype=np.float64)
+    return np.array([x_min, y_min, cell, nx, ny, 1.0 if columns_first else 0.0])
+
+
+def lines_along_x(width_m: float, height_m: float) -> bool:
+    """Whether to number the cells column by column (make_grid's `columns_first`): for a body
+    wider than high, so that each line of cells runs across its shorter extent."""
+    return width_m > height_m
+
+
+@njit(cache=True, fastmath=False)
+def cell_id(cx, cy, grid):
+    """The id of the cell in column cx, row cy (G_ORDER)."""
+    if grid[G_ORDER] != 0.0:
+        return cx * int(grid[G_NY]) + cy
+    return cy * int(grid[G_NX]) + cx
 
 
 # Width of the lists: the lattice points inside r_list, π (r_list/dx)² (half of them for a
@@ -81,7 +104,7 @@ def cell_of(x, y, grid):
         outside = 1
         fx = min(max(fx, 0.0), nx - 1.0) if fx == fx else 0.0
         fy = min(max(fy, 0.0), ny - 1.0) if fy == fy else 0.0
-    return int(fy) * nx + int(fx), outside
+    return cell_id(int(fx), int(fy), grid), outside
 
 
 @njit(cache=True, fastmath=False)
@@ -122,6 +145,9 @@ def gather_neighbours(
     n = state.shape[1] if n_active < 0 else n_active
     nx = int(grid[G_NX])
     ny = int(grid[G_NY])
+    columns_first = grid[G_ORDER] != 0.0
+    n_major = nx if columns_first else ny  # lines of cells, each `n_minor` consecutive ids
+    n_minor = ny if columns_first else nx
     k_max = vl.shape[1]
     r2_list = r_list * r_list
     most = 0
@@ -129,20 +155,22 @@ def gather_neighbours(
         xi = state[f.X, i]
         yi = state[f.Y, i]
         cell = particle_cell[i]
-        cx = cell % nx
-        cy = cell // nx
+        major = cell // n_minor
+        minor = cell % n_minor
         k = 0  # to be listed (beyond k_max: counted, not stored)
-        for jy in range(max(cy - 1, 0), min(cy + 2, ny)):
-            for jx in range(max(cx - 1, 0), min(cx + 2, nx)):
-                cc = jy * nx + jx
-                for a in range(cell_start[cc], cell_start[cc + 1]):
-                    j = cell_particles[a]
-                    dx = xi - state[f.X, j]
-                    dy = yi - state[f.Y, j]
-                    if dx * dx + dy * dy < r2_list and j != i and (j > i or not half):
-                        if k < k_max:
-                            vl[i, k] = j
-                        k += 1
+        for line in range(max(major - 1, 0), min(major + 2, n_major)):
+            # the (up to) three cells of this line around i: consecutive ids, one run of
+            # cell_particles
+            first = line * n_minor + max(minor - 1, 0)
+            last = line * n_minor + min(minor + 2, n_minor)
+            for a in range(cell_start[first], cell_start[last]):
+                j = cell_particles[a]
+                dx = xi - state[f.X, j]
+                dy = yi - state[f.Y, j]
+                if dx * dx + dy * dy < r2_list and j != i and (j > i or not half):
+                    if k < k_max:
+                        vl[i, k] = j
+                    k += 1
         vnn[i] = min(k, k_max)
         most = max(most, k)
     return most
@@ -156,10 +184,13 @@ def cell_columns_rows(state, grid):
 
 
 def cell_order(state, grid, last=None):
-    """Permutation that sorts particles by cell (row-major), stable within a cell; the
+    """Permutation that sorts particles by cell id (G_ORDER), stable within a cell; the
     particles of the boolean mask `last` (frozen ones) go after all the others."""
     fx, fy = cell_columns_rows(state, grid)
-    key = fy * int(grid[G_NX]) + fx
+    if grid[G_ORDER] != 0.0:
+        key = fx * int(grid[G_NY]) + fy
+    else:
+        key = fy * int(grid[G_NX]) + fx
     if last is not None:
         key = key + last.astype(np.int64) * int(grid[G_NX]) * int(grid[G_NY])
     return np.argsort(key, kind="stable")

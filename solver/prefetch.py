@@ -11,8 +11,9 @@ each pass hints, `distance` particles ahead:
 
 - every 8th i (8 float64 to a line, so every line once), the rows it reads of i;
 - as often, the same rows of the last j of i's list plus `distance`: particles sorted by cell
-  (neighbours.cell_order) put a half list's j in i's cell row and the one above, so the j side
-  is a second front a cell row ahead of i, whose lines no hardware stream has fetched yet;
+  (neighbours.cell_order) put a half list's j in i's line of cells (a row, or a column for a
+  body wider than high: neighbours.G_ORDER) and the next one, so the j side is a second front
+  a line of cells ahead of i, whose lines no hardware stream has fetched yet;
 - the first lines of i + distance's list rows (~13 of 28 entries used in the step list).
 
 Measured in one process, alternating (bench/prefetch_ab.py, docs/performance.md): +8 to +12 %
