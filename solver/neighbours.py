@@ -65,7 +65,7 @@ def lines_along_x(width_m: float, height_m: float) -> bool:
 
 @njit(cache=True, fastmath=False)
 def cell_id(cx, cy, grid):
-    """The id of the cell in column cx, row cy (G_ORDER)."""
+    """The id of the cell in column cx, row cy (G_ORDER); cx, cy integers or integer arrays."""
     if grid[G_ORDER] != 0.0:
         return cx * int(grid[G_NY]) + cy
     return cy * int(grid[G_NX]) + cx
@@ -187,10 +187,7 @@ def cell_order(state, grid, last=None):
     """Permutation that sorts particles by cell id (G_ORDER), stable within a cell; the
     particles of the boolean mask `last` (frozen ones) go after all the others."""
     fx, fy = cell_columns_rows(state, grid)
-    if grid[G_ORDER] != 0.0:
-        key = fx * int(grid[G_NY]) + fy
-    else:
-        key = fy * int(grid[G_NX]) + fx
+    key = cell_id(fx, fy, grid)  # (on the arrays of every particle's column and row)
     if last is not None:
         key = key + last.astype(np.int64) * int(grid[G_NX]) * int(grid[G_NY])
     return np.argsort(key, kind="stable")
