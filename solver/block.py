@@ -17,7 +17,7 @@ from solver import fields as f
 from solver import step as st
 from solver.driver import PARALLEL_MIN_PARTICLES, chunk_side, options
 from solver.kernel import SUPPORT
-from solver.neighbours import NeighbourSearch, lines_along_x, make_grid
+from solver.neighbours import NeighbourSearch, make_grid
 from solver.prefetch import prefetch_distance
 from solver.thermal import THERMAL_CONDUCTION, THERMAL_OFF
 from solver.timestep import heat_dt_limit, stable_dt, wave_speed_m_s
@@ -61,10 +61,11 @@ class Block:
         )
         self.dmg = np.zeros(1)
         margin = box_margin_m if box_margin_m is not None else 20.0 * self.h
+        # cells numbered row by row: a block's extent says little about its body's shape (the
+        # Taylor bar, 7.6 mm wide and 25 mm tall, stands on a wall 30 mm wide)
         grid = make_grid(
             state[f.X].min() - margin, state[f.X].max() + margin, state[f.Y].min() - margin,
             state[f.Y].max() + margin, self.h, dx_m,
-            columns_first=lines_along_x(np.ptp(state[f.X]), np.ptp(state[f.Y])),
         )  # fmt: skip
         phys = {**DEFAULT_PHYSICS, **physics}
         c = wave_speed_m_s(self.mat)
