@@ -30,7 +30,7 @@ from solver import tool as tl
 from solver.errors import InstabilityError
 from solver.fragments import bonded_components
 from solver.kernel import w
-from solver.neighbours import NeighbourSearch, cell_order, lines_along_x, make_grid
+from solver.neighbours import NeighbourSearch, cell_order, make_grid
 from solver.outputs.energy import stored_elastic_energy
 from solver.prefetch import prefetch_distance
 from solver.thermal import THERMAL_ADIABATIC, THERMAL_CONDUCTION, THERMAL_OFF
@@ -164,7 +164,8 @@ class CuttingRun:
             height + 1.5 * si["cut_length_m"] + 4.0 * self.h_uc + margin,
             self.h,
             dx,
-            columns_first=lines_along_x(length, height),  # the workpiece, not the box
+            # lines of cells across the workpiece's shorter extent (the body, not the box)
+            columns_first=length > height,
         )
         c = wave_speed_m_s(self.mat)
         heat_dt = heat_dt_limit(dx, self.mat) if self.thermal == THERMAL_CONDUCTION else math.inf

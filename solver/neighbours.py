@@ -57,12 +57,6 @@ def make_grid(x_min, x_max, y_min, y_max, h, dx, columns_first=False):
     return np.array([x_min, y_min, cell, nx, ny, 1.0 if columns_first else 0.0])
 
 
-def lines_along_x(width_m: float, height_m: float) -> bool:
-    """Whether to number the cells column by column (make_grid's `columns_first`): for a body
-    wider than high, so that each line of cells runs across its shorter extent."""
-    return width_m > height_m
-
-
 @njit(cache=True, fastmath=False)
 def cell_id(cx, cy, grid):
     """The id of the cell in column cx, row cy (G_ORDER); cx, cy integers or integer arrays."""
