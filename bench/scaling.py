@@ -150,9 +150,10 @@ def main(argv=None) -> int:
             r["parallel_efficiency"] = r["pu_per_s"] / (2.0 * one[r["ppc"]])
     for r in rows:
         if r.get("parallel_efficiency") is not None:
+            rel = r["relative_to_25k"]  # None when the 25k case was not run (--ppc)
             print(
                 f"ppc {r['ppc']:3d}: 2-thread efficiency {r['parallel_efficiency']:.0%}, "
-                f"PU/s vs 25k {r['relative_to_25k']:.2f}",
+                f"PU/s vs 25k {'—' if rel is None else f'{rel:.2f}'}",
                 file=out,
             )
     return _finish(a, argv, rows)
