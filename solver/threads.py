@@ -17,7 +17,11 @@ one thread 2.58e6. No fixed policy is best in both cases, so Kerf keeps libgomp'
 (spin, then sleep) and instead runs a cut on fewer threads while the rest of the machine is
 busy: `CoreGauge` reads, before each compiled chunk, how many cores the other processes used
 since the last chunk (Linux /proc/stat less this process's own CPU time) and the cut runs on
-the cores left over. A user's own OMP_WAIT_POLICY or GOMP_SPINCOUNT is kept.
+the cores left over. A user's own OMP_WAIT_POLICY or GOMP_SPINCOUNT is kept. (On the AMD
+EPYC guests, sessions 19–20 in docs/performance.md: `active` raised the *paired* 4.8k
+efficiency, but a cut running on two threads throughout was no faster with it, nor with a
+spin of 10⁷ polls and the pool ended after each cut; what sets the 4.8k efficiency there is
+how evenly the host runs the two vCPUs, bench/thread_balance.py.)
 
 The number of *blocks* of the half-pair passes (the `side` rows, step.py) is fixed for the
 whole run; only the number of threads executing them changes. Every sum of the step is
