@@ -1,9 +1,10 @@
 """How evenly the two threads of a cut run their halves (issue #7): a probe of the 4.8k efficiency.
 
-    python bench/thread_balance.py [--ppc 13] [--seconds 30] [--steps 200] [--json]
+    python bench/thread_balance.py [--ppc 13] [--length-mm L] [--seconds 30] [--steps 200] [--json]
 
-The default Ti6Al4V scene at `--ppc` (freezing off) on two threads, as bench/cutting.py times
-it: `--steps` steps of the compiled chunk (PU/s), then one extra half-pair force pass
+The default Ti6Al4V scene at `--ppc` (freezing off; `--length-mm`: another cut length, as
+bench/scaling.py's 400k case, `--ppc 100 --length-mm 0.9`) on two threads, as bench/cutting.py
+times it: `--steps` steps of the compiled chunk (PU/s), then one extra half-pair force pass
 (solver/step.py `force_half_block`, the largest pass) with a cycle counter (LLVM
 `readcyclecounter`, the TSC) around each of its two blocks — numba's static schedule runs
 block b on thread b, block 0 on the main thread — and so on for `--seconds`. The extra pass
@@ -74,15 +75,15 @@ def force_blocks_timed(state, work, side, temp, nbr, nnb, nb_dwr, nb_w, mat, opt
                 side[b, q, i] = 0.0
 
 
-def probe(ppc: int, seconds: float, steps: int, out, paired: bool = False) -> dict:
-    run = make_run(None, ppc)
+def probe(ppc, seconds, steps, out, paired=False, length_mm=None) -> dict:
+    run = make_run(None, ppc, length_mm)
     run.use_threads(2, min_particles=0)
     if run.side.shape[0] != 2:
         raise SystemExit("needs two threads (NUMBA_NUM_THREADS ≥ 2)")
     advance_to_contact(run)
     one = None
     if paired:
-        one = make_run(None, ppc)
+        one = make_run(None, ppc, length_mm)
         one.use_threads(1, min_particles=0)
         advance_to_contact(one)
     ns, n = run.ns, run.state.shape[1]
@@ -138,13 +139,14 @@ def probe(ppc: int, seconds: float, steps: int, out, paired: bool = False) -> di
 def main(argv=None) -> dict:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--ppc", type=int, default=13)
+    ap.add_argument("--length-mm", type=float, default=None)
     ap.add_argument("--seconds", type=float, default=30.0)
     ap.add_argument("--steps", type=int, default=200)
     ap.add_argument("--paired", action="store_true", help="and a one-thread run, alternately")
     ap.add_argument("--json", action="store_true")
     a = ap.parse_args(argv)
     out = sys.stderr if a.json else sys.stdout
-    r = probe(a.ppc, a.seconds, a.steps, out, a.paired)
+    r = probe(a.ppc, a.seconds, a.steps, out, a.paired, a.length_mm)
     fmt = lambda v: "—" if v is None else f"{v:.3e}"  # noqa: E731
     print(
         f"{r['particles']} particles, {len(r['probes'])} probes: t1/t0 deciles "
