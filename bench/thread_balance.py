@@ -44,6 +44,10 @@ from solver import step as st  # noqa: E402
 BALANCED = 0.1  # |t1/t0 - 1| below this: the two threads ran their blocks alike
 
 
+def balanced(row: dict) -> bool:
+    return abs(row["t1_over_t0"] - 1.0) < BALANCED
+
+
 @intrinsic
 def cycles(typingctx):
     """The CPU's time-stamp counter (LLVM readcyclecounter; constant-rate on these hosts)."""
@@ -116,8 +120,8 @@ def probe(ppc, seconds, steps, out, paired=False, length_mm=None) -> dict:
             flush=True,
         )
     ratio = [r["t1_over_t0"] for r in rows]
-    even = [r["pu_per_s"] for r in rows if abs(r["t1_over_t0"] - 1.0) < BALANCED]
-    uneven = [r["pu_per_s"] for r in rows if abs(r["t1_over_t0"] - 1.0) >= BALANCED]
+    even = [r["pu_per_s"] for r in rows if balanced(r)]
+    uneven = [r["pu_per_s"] for r in rows if not balanced(r)]
     res = {
         "ppc": ppc,
         "particles": n,
@@ -130,7 +134,7 @@ def probe(ppc, seconds, steps, out, paired=False, length_mm=None) -> dict:
     }
     if one is not None:
         for key, keep in (("balanced", True), ("unbalanced", False)):
-            e = [r["efficiency"] for r in rows if (abs(r["t1_over_t0"] - 1.0) < BALANCED) == keep]
+            e = [r["efficiency"] for r in rows if balanced(r) == keep]
             res[f"efficiency_median_{key}"] = statistics.median(e) if e else None
         res["efficiency_median"] = statistics.median(r["efficiency"] for r in rows)
     return res
