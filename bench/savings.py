@@ -2,7 +2,8 @@
 physics switch per step.
 
     python bench/savings.py [--tier draft] [--scene default|a2024] [--seeds N]
-                            [--switch-ppc 30] [--steps 200] [--json] [--only freeze|switches]
+                            [--switch-ppc 30] [--steps 200] [--rounds 1] [--advance 50]
+                            [--json] [--only freeze|switches]
 
 Freezing: the scene (`default`: the default Ti6Al4V scene; `a2024`: the physics.md §8 A2024
 case at 800 m/min) at `--tier`, run whole with freezing on and off, each `--seeds` times: seed
@@ -19,6 +20,11 @@ timer) with each switch in turn: the default (adiabatic, no damage, artificial s
 and with thermal off, artificial stress off, XSPH off; damage off and on with the A2024 card
 (the only card with failure constants D1..D5). A switch that is off
 allocates nothing and runs no kernel for it (physics.md), so the PU/s difference is its cost.
+Each run is first advanced `--advance` steps (50: at contact; more: into the cut, where the
+plastic and tensile branches are taken). `--rounds R` > 1: every run is built first, then
+timed once per round, the order rotated every round, and each switch's PU/s relative to the
+default's *in the same round* is kept — its median over the rounds is the switch's saving,
+free of the ±15 % by which the host moves a timing from one minute to the next.
 """
 
 from __future__ import annotations
@@ -33,6 +39,7 @@ from pathlib import Path
 import numpy as np
 
 import solver
+from solver import chunk as ch
 from solver.driver import CuttingRun
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
@@ -136,23 +143,43 @@ def freezing(tier: str, out, scene_name: str = "default", seeds: int = 2) -> dic
             "off": off, "diff_pct": diff, "scatter_pct": scatter, "time_saved_pct": saved}  # fmt: skip
 
 
-def switches(ppc: int, steps: int, out) -> list[dict]:
-    rows = []
+def switches(ppc: int, steps: int, out, rounds: int = 1, advance: int = 50) -> list[dict]:
+    runs = {}
     for name, change in SWITCHES.items():
         scene = solver.apply_parameters(
             dict(solver.DEFAULT_SCENE),
             {"physics.freeze": False, "resolution.particles_per_chip": ppc, **change},
         )
-        run = CuttingRun(solver.load_scene(scene, max_particles=2_000_000))
-        advance_to_contact(run)
-        done, wall, cpu = timed_steps(run, steps)
+        runs[name] = CuttingRun(solver.load_scene(scene, max_particles=2_000_000))
+        advance_to_contact(runs[name], advance)
+    cut_share = {name: float(r.clock[ch.C_T] / r.t_end) for name, r in runs.items()}
+    names = list(runs)
+    timings = {name: [] for name in names}
+    for k in range(max(1, rounds)):
+        for name in names[k % len(names) :] + names[: k % len(names)]:
+            timings[name].append(timed_steps(runs[name], steps))
+    rows = []
+    for name in names:
+        run, t = runs[name], timings[name]
         n = run.state.shape[1]
+        pu = [n * d / w for d, w, _ in t]
+        done, wall, cpu = sorted(t, key=lambda x: x[1] / x[0])[len(t) // 2]  # the median timing
+        ref = [runs["default"].state.shape[1] * d / w for d, w, _ in timings["default"]]
+        rel = [a / b for a, b in zip(pu, ref, strict=True)]
         rows.append({"switch": name, "particles": n, "steps": done, "wall_s": wall,
                      "pu_per_s": n * done / wall, "pu_per_cpu_s": n * done / cpu,
+                     "share_of_cut_at_timing": cut_share[name],
+                     "timings_pu_per_s": pu, "relative_to_default": float(np.median(rel)),
+                     "relative_min": min(rel), "relative_max": max(rel),
                      "temperature_array": run.temp.size, "damage_array": run.dmg.size})  # fmt: skip
         print(
-            f"{name:22s} {n} particles {done} steps {wall:.2f} s {n * done / wall:.3e} PU/s "
-            f"({n * done / cpu:.2e} per CPU s)  T array {run.temp.size}, D array {run.dmg.size}",
+            f"{name:28s} {n} particles {done} steps {wall:.2f} s {n * done / wall:.3e} PU/s "
+            f"({n * done / cpu:.2e} per CPU s)  T array {run.temp.size}, D array {run.dmg.size}"
+            + (
+                f"  vs default {np.median(rel):.3f} ({min(rel):.3f}–{max(rel):.3f})"
+                if rounds > 1 and name != "default"
+                else ""
+            ),
             file=out,
             flush=True,
         )
@@ -166,13 +193,15 @@ def main(argv=None) -> int:
     ap.add_argument("--seeds", type=int, default=2)
     ap.add_argument("--switch-ppc", type=int, default=30)
     ap.add_argument("--steps", type=int, default=200)
+    ap.add_argument("--rounds", type=int, default=1, help="switches: timings per run, rotated")
+    ap.add_argument("--advance", type=int, default=50, help="switches: steps before timing")
     ap.add_argument("--only", choices=["freeze", "switches"], default=None)
     ap.add_argument("--json", action="store_true")
     a = ap.parse_args(argv)
     out = sys.stderr if a.json else sys.stdout
     result = {}
     if a.only in (None, "switches"):
-        result["switches"] = switches(a.switch_ppc, a.steps, out)
+        result["switches"] = switches(a.switch_ppc, a.steps, out, a.rounds, a.advance)
     if a.only in (None, "freeze"):
         result["freezing"] = freezing(a.tier, out, a.scene, a.seeds)
     result.update(
