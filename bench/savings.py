@@ -158,13 +158,13 @@ def switches(ppc: int, steps: int, out, rounds: int = 1, advance: int = 50) -> l
     for k in range(max(1, rounds)):
         for name in names[k % len(names) :] + names[: k % len(names)]:
             timings[name].append(timed_steps(runs[name], steps))
+    ref = [runs["default"].state.shape[1] * d / w for d, w, _ in timings["default"]]
     rows = []
     for name in names:
         run, t = runs[name], timings[name]
         n = run.state.shape[1]
         pu = [n * d / w for d, w, _ in t]
         done, wall, cpu = sorted(t, key=lambda x: x[1] / x[0])[len(t) // 2]  # the median timing
-        ref = [runs["default"].state.shape[1] * d / w for d, w, _ in timings["default"]]
         rel = [a / b for a, b in zip(pu, ref, strict=True)]
         rows.append({"switch": name, "particles": n, "steps": done, "wall_s": wall,
                      "pu_per_s": n * done / wall, "pu_per_cpu_s": n * done / cpu,
