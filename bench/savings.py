@@ -3,7 +3,7 @@ physics switch per step.
 
     python bench/savings.py [--tier draft] [--scene default|a2024] [--seeds N]
                             [--switch-ppc 30] [--steps 200] [--rounds 1] [--advance 50]
-                            [--json] [--only freeze|switches]
+                            [--same-state] [--json] [--only freeze|switches]
 
 Freezing: the scene (`default`: the default Ti6Al4V scene; `a2024`: the physics.md §8 A2024
 case at 800 m/min) at `--tier`, run whole with freezing on and off, each `--seeds` times: seed
@@ -25,11 +25,24 @@ plastic and tensile branches are taken). `--rounds R` > 1: every run is built fi
 timed once per round, the order rotated every round, and each switch's PU/s relative to the
 default's *in the same round* is kept — its median over the rounds is the switch's saving,
 free of the ±15 % by which the host moves a timing from one minute to the next.
+
+`--same-state`: the switches that are entries of the step's options array (thermal off,
+artificial stress off, its smoothing off, XSPH off; `SAME_STATE`) timed from *one* state:
+the default run, advanced, is copied (`snapshot`: its arrays and counters, neighbour lists
+included), and every timing starts from that copy (`restore`) with the switch's option set;
+the default is timed in the same rotation. Each separate run above is its own trajectory: after
+`--advance` steps its chip differs from the default's (the artificial stress from each
+particle's own stress does work in tensile regions and leaves more plastic particles), so its
+PU/s holds what the switch does to the chip as well as the work it leaves out; from one state
+only the work left out differs, and no switch runs long enough to take the chip somewhere the
+default would not go. The run keeps the default's arrays (the temperature array with thermal
+off): the timing, not the allocation, is what this measures.
 """
 
 from __future__ import annotations
 
 import argparse
+import copy
 import json
 import platform
 import sys
@@ -40,6 +53,7 @@ import numpy as np
 
 import solver
 from solver import chunk as ch
+from solver import step as st
 from solver.driver import CuttingRun
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
@@ -56,6 +70,15 @@ SWITCHES = {
     # only the A2024 card has failure constants D1..D5: damage is timed on it
     "A2024 card": {"material": "A2024T351-JC"},
     "A2024 card, damage on": {"material": "A2024T351-JC", "physics.damage": True},
+}
+
+# the switches that are options of the step (solver/driver.py `options`): the scene's switch
+# sets these entries and nothing else of the options array (tests/solver/test_bench_savings.py)
+SAME_STATE = {
+    "thermal off": {st.O_THERMAL: st.THERMAL_OFF},
+    "artificial stress off": {st.O_ART_STRESS: 0.0},
+    "artificial stress unsmoothed": {st.O_AS_SMOOTH: 0.0},
+    "xsph off": {st.O_XSPH: 0.0},
 }
 
 
@@ -158,6 +181,61 @@ def switches(ppc: int, steps: int, out, rounds: int = 1, advance: int = 50) -> l
     for k in range(max(1, rounds)):
         for name in names[k % len(names) :] + names[: k % len(names)]:
             timings[name].append(timed_steps(runs[name], steps))
+    return switch_rows(runs, timings, cut_share, rounds, out)
+
+
+def switches_same_state(ppc: int, steps: int, out, rounds: int = 1, advance: int = 50) -> list:
+    """--same-state: the default run, advanced, timed with each switch of SAME_STATE in turn."""
+    scene = solver.apply_parameters(
+        dict(solver.DEFAULT_SCENE), {"physics.freeze": False, "resolution.particles_per_chip": ppc}
+    )
+    run = CuttingRun(solver.load_scene(scene, max_particles=2_000_000))
+    advance_to_contact(run, advance)
+    cut_share = float(run.clock[ch.C_T] / run.t_end)
+    start = snapshot(run)
+    default_opts = run.opts.copy()
+    names = ["default", *SAME_STATE]
+    timings = {name: [] for name in names}
+    for k in range(max(1, rounds)):
+        for name in names[k % len(names) :] + names[: k % len(names)]:
+            restore(run, start)
+            set_switch(run, default_opts, name)
+            timings[name].append(timed_steps(run, steps))
+    restore(run, start)
+    runs = dict.fromkeys(names, run)
+    return switch_rows(runs, timings, dict.fromkeys(names, cut_share), rounds, out)
+
+
+NOT_COPIED = ("scene", "ns", "gauge")  # the scene, the lists (copied apart), the core gauge
+
+
+def snapshot(run: CuttingRun) -> tuple[dict, dict]:
+    """Copies of the run's arrays and counters and of its neighbour search's (restore)."""
+    own = {k: copy.deepcopy(v) for k, v in vars(run).items() if k not in NOT_COPIED}
+    return own, copy.deepcopy(vars(run.ns))
+
+
+def restore(run: CuttingRun, saved: tuple[dict, dict]) -> None:
+    """Put the run back to `saved` (snapshot), arrays copied into place where they still fit."""
+    for obj, values in zip((run, run.ns), saved, strict=True):
+        for k, v in values.items():
+            now = getattr(obj, k)
+            if isinstance(v, np.ndarray) and isinstance(now, np.ndarray) and now.shape == v.shape:
+                np.copyto(now, v)
+            else:
+                setattr(obj, k, copy.deepcopy(v))
+
+
+def set_switch(run: CuttingRun, default_opts: np.ndarray, name: str) -> None:
+    """The run's options: the default's with the entries of switch `name` (SAME_STATE) set."""
+    run.opts[:] = default_opts
+    for key, value in SAME_STATE.get(name, {}).items():
+        run.opts[key] = value
+
+
+def switch_rows(runs: dict, timings: dict, cut_share: dict, rounds: int, out) -> list[dict]:
+    """One row per switch: its median timing, and its PU/s over the default's per round."""
+    names = list(runs)
     ref = [runs["default"].state.shape[1] * d / w for d, w, _ in timings["default"]]
     rows = []
     for name in names:
@@ -195,13 +273,18 @@ def main(argv=None) -> int:
     ap.add_argument("--steps", type=int, default=200)
     ap.add_argument("--rounds", type=int, default=1, help="switches: timings per run, rotated")
     ap.add_argument("--advance", type=int, default=50, help="switches: steps before timing")
+    ap.add_argument(
+        "--same-state", action="store_true", help="switches: the options switches on one run"
+    )
     ap.add_argument("--only", choices=["freeze", "switches"], default=None)
     ap.add_argument("--json", action="store_true")
     a = ap.parse_args(argv)
     out = sys.stderr if a.json else sys.stdout
     result = {}
     if a.only in (None, "switches"):
-        result["switches"] = switches(a.switch_ppc, a.steps, out, a.rounds, a.advance)
+        timed = switches_same_state if a.same_state else switches
+        result["switches"] = timed(a.switch_ppc, a.steps, out, a.rounds, a.advance)
+        result["same_state"] = a.same_state
     if a.only in (None, "freeze"):
         result["freezing"] = freezing(a.tier, out, a.scene, a.seeds)
     result.update(
