@@ -166,14 +166,19 @@ def freezing(tier: str, out, scene_name: str = "default", seeds: int = 2) -> dic
             "off": off, "diff_pct": diff, "scatter_pct": scatter, "time_saved_pct": saved}  # fmt: skip
 
 
+def switch_run(ppc: int, change: dict) -> CuttingRun:
+    """The default scene at `ppc` with the parameters `change` (a switch), freezing off."""
+    scene = solver.apply_parameters(
+        dict(solver.DEFAULT_SCENE),
+        {"physics.freeze": False, "resolution.particles_per_chip": ppc, **change},
+    )
+    return CuttingRun(solver.load_scene(scene, max_particles=2_000_000))
+
+
 def switches(ppc: int, steps: int, out, rounds: int = 1, advance: int = 50) -> list[dict]:
     runs = {}
     for name, change in SWITCHES.items():
-        scene = solver.apply_parameters(
-            dict(solver.DEFAULT_SCENE),
-            {"physics.freeze": False, "resolution.particles_per_chip": ppc, **change},
-        )
-        runs[name] = CuttingRun(solver.load_scene(scene, max_particles=2_000_000))
+        runs[name] = switch_run(ppc, change)
         advance_to_contact(runs[name], advance)
     cut_share = {name: float(r.clock[ch.C_T] / r.t_end) for name, r in runs.items()}
     names = list(runs)
@@ -186,20 +191,16 @@ def switches(ppc: int, steps: int, out, rounds: int = 1, advance: int = 50) -> l
 
 def switches_same_state(ppc: int, steps: int, out, rounds: int = 1, advance: int = 50) -> list:
     """--same-state: the default run, advanced, timed with each switch of SAME_STATE in turn."""
-    scene = solver.apply_parameters(
-        dict(solver.DEFAULT_SCENE), {"physics.freeze": False, "resolution.particles_per_chip": ppc}
-    )
-    run = CuttingRun(solver.load_scene(scene, max_particles=2_000_000))
+    run = switch_run(ppc, {})
     advance_to_contact(run, advance)
     cut_share = float(run.clock[ch.C_T] / run.t_end)
     start = snapshot(run)
-    default_opts = run.opts.copy()
     names = ["default", *SAME_STATE]
     timings = {name: [] for name in names}
     for k in range(max(1, rounds)):
         for name in names[k % len(names) :] + names[: k % len(names)]:
             restore(run, start)
-            set_switch(run, default_opts, name)
+            set_switch(run, start[0]["opts"], name)
             timings[name].append(timed_steps(run, steps))
     restore(run, start)
     runs = dict.fromkeys(names, run)

@@ -6,21 +6,11 @@ last bit. (The timings themselves are the host's, not tested.)"""
 import numpy as np
 import pytest
 
-import solver
 from solver import fields as f
 from solver import step as st
-from solver.driver import CuttingRun
 from tests.solver.bench_scripts import load
 
 PPC = 5  # a small scene: only the options and one short chunk are looked at
-
-
-def options_of(change: dict) -> np.ndarray:
-    scene = solver.apply_parameters(
-        dict(solver.DEFAULT_SCENE),
-        {"physics.freeze": False, "resolution.particles_per_chip": PPC, **change},
-    )
-    return CuttingRun(solver.load_scene(scene)).opts
 
 
 def stir(run):
@@ -34,21 +24,17 @@ def stir(run):
 @pytest.mark.parametrize("name", list(load("savings").SAME_STATE))
 def test_a_same_state_switch_sets_what_the_scenes_switch_sets(name):
     sv = load("savings")
-    default = options_of({})
+    default = sv.switch_run(PPC, {}).opts
     expected = default.copy()
     for key, value in sv.SAME_STATE[name].items():
         assert default[key] != value  # the switch changes the default
         expected[key] = value
-    np.testing.assert_array_equal(options_of(sv.SWITCHES[name]), expected)
+    np.testing.assert_array_equal(sv.switch_run(PPC, sv.SWITCHES[name]).opts, expected)
 
 
 def test_xsph_off_on_the_running_cut_leaves_the_xsph_sums_zero_and_default_restores_it():
     sv = load("savings")
-    scene = solver.apply_parameters(
-        dict(solver.DEFAULT_SCENE),
-        {"physics.freeze": False, "resolution.particles_per_chip": PPC},
-    )
-    run = CuttingRun(solver.load_scene(scene))
+    run = sv.switch_run(PPC, {})
     cutting = load("cutting")
     cutting.advance_to_contact(run, 5)
     stir(run)
@@ -69,11 +55,7 @@ def test_xsph_off_on_the_running_cut_leaves_the_xsph_sums_zero_and_default_resto
 def test_a_restored_snapshot_replays_the_same_steps_bit_for_bit():
     sv = load("savings")
     cutting = load("cutting")
-    scene = solver.apply_parameters(
-        dict(solver.DEFAULT_SCENE),
-        {"physics.freeze": False, "resolution.particles_per_chip": PPC},
-    )
-    run = CuttingRun(solver.load_scene(scene))
+    run = sv.switch_run(PPC, {})
     cutting.advance_to_contact(run, 5)
     stir(run)
     start = sv.snapshot(run)
