@@ -207,7 +207,10 @@ def switches_same_state(ppc: int, steps: int, out, rounds: int = 1, advance: int
     return switch_rows(runs, timings, dict.fromkeys(names, cut_share), rounds, out)
 
 
-NOT_COPIED = ("scene", "ns", "gauge")  # the scene, the lists (copied apart), the core gauge
+# not copied: the scene, the core gauge, and the neighbour search, copied apart — each chunk
+# rebuilds the lists, but an erosion (resize) or an overflow (grow) during a timing changes
+# their sizes, which must match the restored particle count again
+NOT_COPIED = ("scene", "ns", "gauge")
 
 
 def snapshot(run: CuttingRun) -> tuple[dict, dict]:
