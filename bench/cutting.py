@@ -64,6 +64,7 @@ def run_bytes(run: CuttingRun) -> int:
     ns = run.ns
     arrays += [ns.cell_start, ns.cell_count, ns.cell_particles, ns.particle_cell, *ns.lists()]
     arrays.append(run.side)  # the half-pair passes' rows, one block per thread
+    arrays.append(run.pk)  # and their packed rows (packed.pair_buffer)
     return sum(a.nbytes for a in arrays)
 
 
@@ -110,11 +111,11 @@ def profile_steps(run: CuttingRun, steps: int) -> dict[str, float]:
         0.0,
     )
     half = bool(ch.half_lists(o))  # as chunk.run_chunk chooses
-    side = run.side
+    side, pk = run.side, run.pk
     if half:
 
         def gradient_pass(*a):
-            st.gradient_pass_half(a[0], a[1], side, *a[2:])
+            st.gradient_pass_half(a[0], a[1], side, pk, *a[2:])
 
         def force_pass(*a):
             st.force_pass_half(a[0], a[1], side, *a[2:])
@@ -139,7 +140,7 @@ def profile_steps(run: CuttingRun, steps: int) -> dict[str, float]:
         t2s = time.perf_counter()
         if o[st.O_ART_STRESS] > 0.0 and o[st.O_AS_SMOOTH] != 0.0:
             smoothed_artificial_stress(
-                s, w, side, ns.nbr, ns.nnb, ns.nb_w, o[st.O_H], o[st.O_ART_STRESS], half, -1,
+                s, w, side, pk, ns.nbr, ns.nnb, ns.nb_w, o[st.O_H], o[st.O_ART_STRESS], half, -1,
                 int(o[st.O_PREFETCH]),
             )  # fmt: skip
         t3 = time.perf_counter()

@@ -38,6 +38,7 @@ from solver import step as st  # noqa: E402
 from solver.block import Block  # noqa: E402
 from solver.driver import PARALLEL_MIN_PARTICLES, chunk_side  # noqa: E402
 from solver.materials import card_to_params, validate_card  # noqa: E402
+from solver.packed import pair_buffer  # noqa: E402
 from solver.timestep import stable_dt  # noqa: E402
 
 BULK_MODULUS_PA = sc.DENSITY_KG_M3 * sc.MG_C0_M_S**2  # ρ0 c0², the Hugoniot's small-strain K
@@ -116,13 +117,14 @@ def advance(block: Block, steps: int, t_stop_s: float = math.inf) -> int:
     buffers = [np.zeros(steps) for _ in range(4)]
     ns = block.ns
     side = chunk_side(block.state.shape[1])
+    pk = pair_buffer(block.state.shape[1])
     done = 0
     while done < steps:
         n, why = ch.run_chunk(
             block.state, block.work, block.temp, block.dmg, ns.grid, ns.cell_start, ns.cell_count,
             ns.cell_particles, ns.particle_cell, *ns.lists(), block.mat, block.opts, block.tool,
             block.ledger, block.penetration, block.clock, t_stop_s, *(b[done:] for b in buffers),
-            side,
+            side, pk,
         )  # fmt: skip
         done += int(n)
         if why == ch.NEIGHBOUR_OVERFLOW and ns.grow():

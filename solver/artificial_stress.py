@@ -19,9 +19,10 @@ import math
 from numba import njit, prange
 
 from solver import fields as f
+from solver import packed as pkd
 from solver.fastmath import PAIR_FASTMATH
 from solver.kernel import w
-from solver.prefetch import prefetch, prefetch_columns
+from solver.prefetch import prefetch
 
 EPSILON = 0.3
 EXPONENT_N = 4
@@ -61,101 +62,102 @@ def artificial_stress(sig_xx, sig_yy, sig_xy, rho, epsilon):
     return rxx, ryy, rxy
 
 
-# the rows smoothed_stress_block reads of both particles of a pair, and the sums it adds to
-SMOOTHING_PF_STATE = (f.MASS, f.RHO, f.P, f.SXX, f.SYY, f.SXY)
+# the rows smoothed_stress_block adds to, and their columns in the packed rows while summing
 SMOOTHING_SUMS = (f.RXX, f.RYY, f.RXY, f.RHO_NEW)
+S_RXX, S_RYY, S_RXY, S_V = range(pkd.SUM0, pkd.SUM0 + 4)
 
 
 @njit(cache=True, fastmath=PAIR_FASTMATH)
-def smoothed_stress_block(state, work, side_b, nbr, nnb, nb_w, w0, n, lo, hi, half, pf=0):
+def smoothed_stress_block(state, work, side_b, pk, nbr, nnb, nb_w, w0, n, lo, hi, half, pf=0):
     """Σ_j V_j σ_j W_ij (rows RXX, RYY, RXY) and Σ_j V_j W_ij (row RHO_NEW) of the particles
     lo ≤ i < hi, self term included; on the half list each pair adds to both particles, into
-    work (j < hi) or side_b (j ≥ hi), as step.gradient_half_block does. `pf`: the prefetch
-    distance (prefetch.py; 0 = none)."""
+    pk's sums (j < hi; then into work[SMOOTHING_SUMS]) or side_b (j ≥ hi), as
+    step.gradient_half_block does; the inputs from pk (packed.pack_smoothing). `pf`: the
+    prefetch distance (prefetch.py; 0 = none)."""
     n_all = state.shape[1]
+    for i in range(lo, hi):
+        for q in range(4):
+            pk[i, pkd.SUM0 + q] = 0.0
     for i in range(lo, hi):
         if pf > 0:  # as step.force_half_block
             ip = i + pf
-            if (i & 7) == 0:
-                if ip < n_all:
-                    prefetch_columns(state, SMOOTHING_PF_STATE, work, SMOOTHING_SUMS, ip)
-                if nnb[i] > 0:
-                    jl = nbr[i, nnb[i] - 1] + pf
-                    if jl < n_all:
-                        prefetch_columns(state, SMOOTHING_PF_STATE, work, SMOOTHING_SUMS, jl)
+            if ip < n_all:
+                prefetch(pk, (ip, 0))
+                prefetch(pk, (ip, pkd.SUM0))
+            if nnb[i] > 0:
+                jl = nbr[i, nnb[i] - 1] + pf
+                if jl < n_all:
+                    prefetch(pk, (jl, 0))
+                    prefetch(pk, (jl, pkd.SUM0))
             if ip < hi:
                 prefetch(nbr, (ip, 0))
                 prefetch(nbr, (ip, 12))
                 prefetch(nb_w, (ip, 0))
                 prefetch(nb_w, (ip, 6))
                 prefetch(nb_w, (ip, 12))
-        vi = state[f.MASS, i] / state[f.RHO, i]
-        pi = state[f.P, i]
-        sxi = state[f.SXX, i] - pi
-        syi = state[f.SYY, i] - pi
-        sxyi = state[f.SXY, i]
+        vi = pk[i, pkd.S_MASS] / pk[i, pkd.S_RHO]
+        pi = pk[i, pkd.S_P]
+        sxi = pk[i, pkd.S_SXX] - pi
+        syi = pk[i, pkd.S_SYY] - pi
+        sxyi = pk[i, pkd.S_SXY]
         a = vi * w0
         # i's sums in registers (what the pairs j < i of this block added, then its own row),
         # stored once after the row, as gradient_half_block does
-        sum_xx = work[f.RXX, i] + a * sxi
-        sum_yy = work[f.RYY, i] + a * syi
-        sum_xy = work[f.RXY, i] + a * sxyi
-        sum_v = work[f.RHO_NEW, i] + a
+        sum_xx = pk[i, S_RXX] + a * sxi
+        sum_yy = pk[i, S_RYY] + a * syi
+        sum_xy = pk[i, S_RXY] + a * sxyi
+        sum_v = pk[i, S_V] + a
         for k in range(nnb[i]):
             j = nbr[i, k]
             wij = nb_w[i, k]
-            b = state[f.MASS, j] / state[f.RHO, j] * wij
-            pj = state[f.P, j]
-            sum_xx += b * (state[f.SXX, j] - pj)
-            sum_yy += b * (state[f.SYY, j] - pj)
-            sum_xy += b * state[f.SXY, j]
+            b = pk[j, pkd.S_MASS] / pk[j, pkd.S_RHO] * wij
+            pj = pk[j, pkd.S_P]
+            sum_xx += b * (pk[j, pkd.S_SXX] - pj)
+            sum_yy += b * (pk[j, pkd.S_SYY] - pj)
+            sum_xy += b * pk[j, pkd.S_SXY]
             sum_v += b
             if not half or j >= n:
                 continue
             c = vi * wij
             if j < hi:
-                work[f.RXX, j] += c * sxi
-                work[f.RYY, j] += c * syi
-                work[f.RXY, j] += c * sxyi
-                work[f.RHO_NEW, j] += c
+                pk[j, S_RXX] += c * sxi
+                pk[j, S_RYY] += c * syi
+                pk[j, S_RXY] += c * sxyi
+                pk[j, S_V] += c
             else:
                 side_b[0, j] += c * sxi
                 side_b[1, j] += c * syi
                 side_b[2, j] += c * sxyi
                 side_b[3, j] += c
-        work[f.RXX, i] = sum_xx
-        work[f.RYY, i] = sum_yy
-        work[f.RXY, i] = sum_xy
-        work[f.RHO_NEW, i] = sum_v
+        pk[i, S_RXX] = sum_xx
+        pk[i, S_RYY] = sum_yy
+        pk[i, S_RXY] = sum_xy
+        pk[i, S_V] = sum_v
+    pkd.unpack_sums(pk, work, SMOOTHING_SUMS, lo, hi)
 
 
 @njit(cache=True, fastmath=False, parallel=True)
 def smoothed_artificial_stress(
-    state, work, side, nbr, nnb, nb_w, h, epsilon, half, n_active=-1, prefetch_distance=0
+    state, work, side, pk, nbr, nnb, nb_w, h, epsilon, half, n_active=-1, prefetch_distance=0
 ):
     """R_i = R(σ̄_i) (module docstring) into work[RXX..RXY] for the particles i < n_active (all
     when n_active < 0), after the constitutive pass; `nbr` the gradient pass's list of this
     step (half or full, as `half` says), `side` the half-pair passes' rows (zero between
-    passes, left zero); `prefetch_distance` as step.O_PREFETCH (half lists only)."""
+    passes, left zero), `pk` their packed rows (packed.pair_buffer); `prefetch_distance` as
+    step.O_PREFETCH (half lists only)."""
     n = state.shape[1] if n_active < 0 else n_active
     w0 = w(0.0, h)
-    for i in prange(n):
-        work[f.RXX, i] = 0.0
-        work[f.RYY, i] = 0.0
-        work[f.RXY, i] = 0.0
-        work[f.RHO_NEW, i] = 0.0
+    pkd.pack_smoothing(state, pk)
     blocks = side.shape[0] if half else 1
     if not half:  # the full list: each particle sums its own neighbours, no scatter
         for i in prange(n):
-            smoothed_stress_block(state, work, side[0], nbr, nnb, nb_w, w0, n, i, i + 1, False)
-    elif blocks == 1:
-        smoothed_stress_block(
-            state, work, side[0], nbr, nnb, nb_w, w0, n, 0, n, half, prefetch_distance
-        )
-    else:
+            smoothed_stress_block(
+                state, work, side[0], pk, nbr, nnb, nb_w, w0, n, i, i + 1, False
+            )  # fmt: skip
+    else:  # one block too through the prange (see step.gradient_pass_half)
         for b in prange(blocks):
             smoothed_stress_block(
-                state, work, side[b], nbr, nnb, nb_w, w0, n, b * n // blocks,
+                state, work, side[b], pk, nbr, nnb, nb_w, w0, n, b * n // blocks,
                 (b + 1) * n // blocks, half, prefetch_distance,
             )  # fmt: skip
     for i in prange(n):

@@ -18,6 +18,7 @@ from solver import step as st
 from solver.driver import PARALLEL_MIN_PARTICLES, chunk_side, options
 from solver.kernel import SUPPORT
 from solver.neighbours import NeighbourSearch, make_grid
+from solver.packed import pair_buffer
 from solver.prefetch import prefetch_distance
 from solver.thermal import THERMAL_CONDUCTION, THERMAL_OFF
 from solver.timestep import heat_dt_limit, stable_dt, wave_speed_m_s
@@ -104,13 +105,14 @@ class Block:
 
     def _run_until(self, t_stop_s: float) -> None:
         side = chunk_side(self.state.shape[1])  # the threads are fixed for this call
+        pk = pair_buffer(self.state.shape[1])
         while self.clock[ch.C_T] < t_stop_s:
             ns = self.ns
             _, why = ch.run_chunk(
                 self.state, self.work, self.temp, self.dmg, ns.grid, ns.cell_start, ns.cell_count,
                 ns.cell_particles, ns.particle_cell, *ns.lists(), self.mat, self.opts,
                 self.tool, self.ledger, self.penetration, self.clock, t_stop_s, *self.buffers,
-                side,
+                side, pk,
             )  # fmt: skip
             if why == ch.NEIGHBOUR_OVERFLOW and ns.grow():
                 continue

@@ -74,11 +74,13 @@ def run_chunk(
     buf_ft,
     buf_dt,
     side,
+    pk,
     n_active=-1,
 ):
     """Advance until clock[C_T] ≥ t_stop; returns (steps done, reason). Only the particles
     i < n_active are advanced (the driver puts frozen ones last); n_active < 0: all. `side`:
-    the half-pair passes' rows, one block per thread (step.half_side_buffer)."""
+    the half-pair passes' rows, one block per thread (step.half_side_buffer); `pk`: their
+    packed rows of every particle (packed.pair_buffer)."""
     h = opts[st.O_H]
     r_list = list_radius(h, opts[st.O_DX])
     half_skin = 0.5 * (r_list - 2.0 * h)
@@ -104,14 +106,14 @@ def run_chunk(
             moved = 0.0
         if half:
             st.gradient_pass_half(
-                state, work, side, vl, vnn, nbr, nnb, nb_dwr, nb_w, opts, n_active
+                state, work, side, pk, vl, vnn, nbr, nnb, nb_dwr, nb_w, opts, n_active
             )
         else:
             st.gradient_pass(state, work, vl, vnn, nbr, nnb, nb_dwr, nb_w, opts, n_active)
         w_plastic = constitutive_pass(state, work, temp, dmg, mat, opts, dt, n_active)
         if smooth_as:
             smoothed_artificial_stress(
-                state, work, side, nbr, nnb, nb_w, h, opts[st.O_ART_STRESS], half, n_active,
+                state, work, side, pk, nbr, nnb, nb_w, h, opts[st.O_ART_STRESS], half, n_active,
                 int(opts[st.O_PREFETCH]),
             )  # fmt: skip
         if half:

@@ -32,6 +32,7 @@ from solver.fragments import bonded_components
 from solver.kernel import w
 from solver.neighbours import NeighbourSearch, cell_order, make_grid
 from solver.outputs.energy import stored_elastic_energy
+from solver.packed import pair_buffer
 from solver.prefetch import prefetch_distance
 from solver.thermal import THERMAL_ADIABATIC, THERMAL_CONDUCTION, THERMAL_OFF
 from solver.threads import CoreGauge
@@ -211,7 +212,7 @@ class CuttingRun:
         return ch.run_chunk(
             self.state, self.work, self.temp, self.dmg, ns.grid, ns.cell_start, ns.cell_count, ns.cell_particles,
             ns.particle_cell, *ns.lists(), self.mat, self.opts, self.tool, self.ledger, self.penetration,
-            self.clock, t_stop, *self.buffers, self.side, self.n_active,
+            self.clock, t_stop, *self.buffers, self.side, self.pk, self.n_active,
         )  # fmt: skip
 
     def use_threads(self, threads: int, min_particles: int = PARALLEL_MIN_PARTICLES) -> None:
@@ -222,6 +223,7 @@ class CuttingRun:
         wanted = 1 if self.state.shape[1] < min_particles else max(1, int(threads))
         self.gauge = CoreGauge(wanted)
         self.side = st.half_side_buffer(wanted, self.state.shape[1])
+        self.pk = pair_buffer(self.state.shape[1])
 
     def warm_up(self) -> None:
         """Compile (or load from the cache) the loop with a zero-step call: that is compile_s."""
@@ -366,6 +368,7 @@ class CuttingRun:
         n = self.state.shape[1]
         self.ns.resize(n)
         self.side = st.half_side_buffer(self.gauge.wanted, n)
+        self.pk = pair_buffer(n)
         self._reorder()
         return True
 

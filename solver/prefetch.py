@@ -7,9 +7,11 @@ Not the neighbour window (two cuts with 2.3k and 5.3k particles per cell row cos
 the number of streams: a pass reads ~25 rows of each particle, and a throw-away read of k rows
 of 96 MB in all, one thread, gave 18–19 GB/s at 8 rows and 7.5 / 10.4 / 6.6 GB/s at 12 / 24 /
 32, but 20.7 / 22.1 / 21.3 GB/s with each row prefetched 64 elements ahead. So, at particle i,
-each pass hints, `distance` particles ahead:
+each pass hints, `distance` particles ahead (the gradient and smoothing passes read packed
+rows, packed.py, and hint the lines of those; the force pass reads field rows):
 
-- every 8th i (8 float64 to a line, so every line once), the rows it reads of i;
+- every 8th i (8 float64 to a line, so every line once), the rows it reads of i (a packed
+  row: its lines, at every i);
 - as often, the same rows of the last j of i's list plus `distance`: particles sorted by cell
   (neighbours.cell_order) put a half list's j in i's line of cells (a row, or a column for a
   body wider than high: neighbours.G_ORDER) and the next one, so the j side is a second front

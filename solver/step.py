@@ -35,6 +35,7 @@ from numba import njit, prange
 
 from solver import fields as f
 from solver import material_params as mp
+from solver import packed as pkd
 from solver.artificial_viscosity import monaghan_pi
 from solver.contact import contact_force
 from solver.fastmath import PAIR_FASTMATH
@@ -476,9 +477,10 @@ def force_pass(state, work, temp, nbr, nnb, nb_dwr, nb_w, mat, opts, n_active=-1
 HALF_SIDE_ROWS = 7
 GRADIENT_SUMS = (f.LXX, f.LXY, f.LYY, f.GXX, f.GXY, f.GYX, f.GYY)  # M_i, G_i while summing
 FORCE_SUMS = (f.AX, f.AY, f.DE, f.VISC_DE, f.XSPH_X, f.XSPH_Y, f.DT_COND)
-# the rows the half-pair passes read of both particles of a pair, besides their sums: what
-# they prefetch ahead (prefetch.py)
-GRADIENT_PF_STATE = (f.X, f.Y, f.VX, f.VY, f.MASS, f.RHO)
+# the gradient pass's sums in the packed rows while summing (packed.py): sum q at SUM0 + q
+G_LXX, G_LXY, G_LYY, G_GXX, G_GXY, G_GYX, G_GYY = range(pkd.SUM0, pkd.SUM0 + HALF_SIDE_ROWS)
+# the rows the force pass reads of both particles of a pair, besides its sums: what it
+# prefetches ahead (prefetch.py)
 FORCE_PF_STATE = (f.X, f.Y, f.VX, f.VY, f.RHO, f.MASS, f.FIXED)
 FORCE_PF_WORK = FORCE_SUMS + (f.SIG_XX, f.SIG_YY, f.SIG_XY, f.LXX, f.LXY, f.LYY)
 FORCE_PF_WORK = FORCE_PF_WORK + (f.RXX, f.RYY, f.RXY)
@@ -493,9 +495,12 @@ def half_side_buffer(threads: int, n: int) -> np.ndarray:
 
 
 @njit(cache=True, fastmath=PAIR_FASTMATH)
-def gradient_half_block(state, work, side_b, vl, vnn, nbr, nnb, nb_dwr, nb_w, opts, n, lo, hi):
+def gradient_half_block(
+    state, work, side_b, pk, vl, vnn, nbr, nnb, nb_dwr, nb_w, opts, n, lo, hi
+):  # fmt: skip
     """The pairs of the particles lo ≤ i < hi: their W, ∇W into nbr/nnb/nb_w/nb_dwr, the sums
-    M_i and G_i of both particles into work[GRADIENT_SUMS] (j < hi) or side_b (j ≥ hi)."""
+    M_i and G_i of both particles into pk's sums (j < hi; then into work[GRADIENT_SUMS]) or
+    side_b (j ≥ hi); the inputs from pk (packed.pack_gradient)."""
     h = opts[O_H]
     inv_h = 1.0 / h
     sigma = sigma_2d(h)
@@ -503,18 +508,19 @@ def gradient_half_block(state, work, side_b, vl, vnn, nbr, nnb, nb_dwr, nb_w, op
     pf = int(opts[O_PREFETCH])
     n_all = state.shape[1]
     for i in range(lo, hi):
-        for r in GRADIENT_SUMS:
-            work[r, i] = 0.0
+        for q in range(HALF_SIDE_ROWS):
+            pk[i, pkd.SUM0 + q] = 0.0
     for i in range(lo, hi):
-        if pf > 0:  # hints only (prefetch.py): i's rows, the j front's rows, i's list rows
+        if pf > 0:  # hints only (prefetch.py): i's row, the j front's row, i's list rows
             ip = i + pf
-            if (i & 7) == 0:
-                if ip < n_all:
-                    prefetch_columns(state, GRADIENT_PF_STATE, work, GRADIENT_SUMS, ip)
-                if vnn[i] > 0:
-                    jl = vl[i, vnn[i] - 1] + pf
-                    if jl < n_all:
-                        prefetch_columns(state, GRADIENT_PF_STATE, work, GRADIENT_SUMS, jl)
+            if ip < n_all:
+                prefetch(pk, (ip, 0))
+                prefetch(pk, (ip, pkd.SUM0))
+            if vnn[i] > 0:
+                jl = vl[i, vnn[i] - 1] + pf
+                if jl < n_all:
+                    prefetch(pk, (jl, 0))
+                    prefetch(pk, (jl, pkd.SUM0))
             if ip < hi:
                 prefetch(vl, (ip, 0))
                 prefetch(vl, (ip, 16))
@@ -523,25 +529,25 @@ def gradient_half_block(state, work, side_b, vl, vnn, nbr, nnb, nb_dwr, nb_w, op
                 prefetch(nb_dwr, (ip, 8))
                 prefetch(nb_w, (ip, 0))
                 prefetch(nb_w, (ip, 8))
-        xi = state[f.X, i]
-        yi = state[f.Y, i]
-        vxi = state[f.VX, i]
-        vyi = state[f.VY, i]
-        vol_i = state[f.MASS, i] / state[f.RHO, i]
-        m00 = work[f.LXX, i]  # what the pairs j < i of this block have already added
-        m01 = work[f.LXY, i]
-        m11 = work[f.LYY, i]
-        g00 = work[f.GXX, i]
-        g01 = work[f.GXY, i]
-        g10 = work[f.GYX, i]
-        g11 = work[f.GYY, i]
+        xi = pk[i, pkd.G_X]
+        yi = pk[i, pkd.G_Y]
+        vxi = pk[i, pkd.G_VX]
+        vyi = pk[i, pkd.G_VY]
+        vol_i = pk[i, pkd.G_MASS] / pk[i, pkd.G_RHO]
+        m00 = pk[i, G_LXX]  # what the pairs j < i of this block have already added
+        m01 = pk[i, G_LXY]
+        m11 = pk[i, G_LYY]
+        g00 = pk[i, G_GXX]
+        g01 = pk[i, G_GXY]
+        g10 = pk[i, G_GYX]
+        g11 = pk[i, G_GYY]
         k = 0
         for a in range(vnn[i]):
             j = vl[i, a]
             if j < i:
                 continue  # (a full Verlet list: that pair belongs to j)
-            dx = xi - state[f.X, j]
-            dy = yi - state[f.Y, j]
+            dx = xi - pk[j, pkd.G_X]
+            dy = yi - pk[j, pkd.G_Y]
             r2 = dx * dx + dy * dy
             if r2 >= r2_max:
                 continue
@@ -550,14 +556,14 @@ def gradient_half_block(state, work, side_b, vl, vnn, nbr, nnb, nb_dwr, nb_w, op
             nb_dwr[i, k] = dwr
             nb_w[i, k] = wij
             k += 1
-            vol = state[f.MASS, j] / state[f.RHO, j]
+            vol = pk[j, pkd.G_MASS] / pk[j, pkd.G_RHO]
             gx = vol * dx * dwr
             gy = vol * dy * dwr
             m00 -= dx * gx
             m01 -= dx * gy
             m11 -= dy * gy
-            dvx = state[f.VX, j] - vxi
-            dvy = state[f.VY, j] - vyi
+            dvx = pk[j, pkd.G_VX] - vxi
+            dvy = pk[j, pkd.G_VY] - vyi
             g00 += dvx * gx
             g01 += dvx * gy
             g10 += dvy * gx
@@ -568,13 +574,13 @@ def gradient_half_block(state, work, side_b, vl, vnn, nbr, nnb, nb_dwr, nb_w, op
             hx = vol_i * dx * dwr
             hy = vol_i * dy * dwr
             if j < hi:
-                work[f.LXX, j] -= dx * hx
-                work[f.LXY, j] -= dx * hy
-                work[f.LYY, j] -= dy * hy
-                work[f.GXX, j] += dvx * hx
-                work[f.GXY, j] += dvx * hy
-                work[f.GYX, j] += dvy * hx
-                work[f.GYY, j] += dvy * hy
+                pk[j, G_LXX] -= dx * hx
+                pk[j, G_LXY] -= dx * hy
+                pk[j, G_LYY] -= dy * hy
+                pk[j, G_GXX] += dvx * hx
+                pk[j, G_GXY] += dvx * hy
+                pk[j, G_GYX] += dvy * hx
+                pk[j, G_GYY] += dvy * hy
             else:
                 side_b[0, j] -= dx * hx
                 side_b[1, j] -= dx * hy
@@ -584,31 +590,35 @@ def gradient_half_block(state, work, side_b, vl, vnn, nbr, nnb, nb_dwr, nb_w, op
                 side_b[5, j] += dvy * hx
                 side_b[6, j] += dvy * hy
         nnb[i] = k
-        work[f.LXX, i] = m00
-        work[f.LXY, i] = m01
-        work[f.LYY, i] = m11
-        work[f.GXX, i] = g00
-        work[f.GXY, i] = g01
-        work[f.GYX, i] = g10
-        work[f.GYY, i] = g11
+        pk[i, G_LXX] = m00
+        pk[i, G_LXY] = m01
+        pk[i, G_LYY] = m11
+        pk[i, G_GXX] = g00
+        pk[i, G_GXY] = g01
+        pk[i, G_GYX] = g10
+        pk[i, G_GYY] = g11
+    pkd.unpack_sums(pk, work, GRADIENT_SUMS, lo, hi)
 
 
 @njit(cache=True, fastmath=PAIR_FASTMATH, parallel=True)
-def gradient_pass_half(state, work, side, vl, vnn, nbr, nnb, nb_dwr, nb_w, opts, n_active=-1):
-    """gradient_pass on the half list, one block of particles per row of `side`; the sums
-    are finished by `finish_gradient`."""
+def gradient_pass_half(
+    state, work, side, pk, vl, vnn, nbr, nnb, nb_dwr, nb_w, opts, n_active=-1
+):  # fmt: skip
+    """gradient_pass on the half list, one block of particles per row of `side`, from the
+    packed rows pk (packed.pair_buffer); the sums are finished by `finish_gradient`."""
     n = state.shape[1] if n_active < 0 else n_active
     correct = opts[O_KERNEL_CORRECTION] != 0.0
     keep_l = opts[O_MOMENTUM_CORRECTION] != 0.0
     blocks = side.shape[0]
-    if blocks == 1:
-        gradient_half_block(state, work, side[0], vl, vnn, nbr, nnb, nb_dwr, nb_w, opts, n, 0, n)
-    else:
-        for b in prange(blocks):
-            gradient_half_block(
-                state, work, side[b], vl, vnn, nbr, nnb, nb_dwr, nb_w, opts, n,
-                b * n // blocks, (b + 1) * n // blocks,
-            )  # fmt: skip
+    pkd.pack_gradient(state, pk)
+    # one block too goes through the prange, as in the smoothing pass (force_pass_half calls
+    # it inline): so compiled, the packed passes give the field-row passes' numbers to the
+    # last bit (packed.py); inline, LLVM's fast-math evaluation put M_i one rounding apart
+    for b in prange(blocks):
+        gradient_half_block(
+            state, work, side[b], pk, vl, vnn, nbr, nnb, nb_dwr, nb_w, opts, n,
+            b * n // blocks, (b + 1) * n // blocks,
+        )  # fmt: skip
     for i in prange(n):
         for b in range(blocks - 1):  # the last block writes nothing beyond itself
             for q in range(HALF_SIDE_ROWS):

@@ -18,6 +18,7 @@ from solver import fields as f
 from solver import step as st
 from solver.artificial_stress import artificial_stress, smoothed_artificial_stress
 from solver.block import Block
+from solver.packed import pair_buffer
 from tests.solver.test_momentum_correction import jittered_lattice
 from tests.solver.test_physics_gradient import DX
 
@@ -39,7 +40,9 @@ def block_with_lists(half, stress):
     ns = b.ns
     if half:  # the half pass keeps the pairs j > i of the full list (step.gradient_half_block)
         side = np.zeros((1, st.HALF_SIDE_ROWS, 1))
-        st.gradient_pass_half(b.state, b.work, side, *ns.lists(), b.opts)
+        st.gradient_pass_half(
+            b.state, b.work, side, pair_buffer(b.state.shape[1]), *ns.lists(), b.opts
+        )
     else:
         st.gradient_pass(b.state, b.work, *ns.lists(), b.opts)
     return b
@@ -50,8 +53,9 @@ def smoothed_r(b, half, blocks=1, n_active=-1):
     side = np.zeros((blocks, st.HALF_SIDE_ROWS, n if blocks > 1 else 1))
     work = b.work.copy()
     smoothed_artificial_stress(
-        b.state, work, side, b.ns.nbr, b.ns.nnb, b.ns.nb_w, b.h, EPS, half, n_active
-    )
+        b.state, work, side, pair_buffer(n), b.ns.nbr, b.ns.nnb, b.ns.nb_w, b.h, EPS, half,
+        n_active,
+    )  # fmt: skip
     assert not side.any()  # added in and cleared for the next pass
     return work[[f.RXX, f.RYY, f.RXY]]
 

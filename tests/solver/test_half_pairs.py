@@ -11,6 +11,7 @@ from solver import material_params as mp
 from solver import step as st
 from solver.block import Block
 from solver.neighbours import NeighbourSearch, gather_neighbours, make_grid, max_neighbours
+from solver.packed import pair_buffer
 from solver.thermal import THERMAL_CONDUCTION
 from tests.solver.test_momentum_correction import jittered_lattice
 from tests.solver.test_physics_gradient import DX
@@ -50,7 +51,8 @@ def passes(b, blocks, n_active):
     if blocks:
         n = b.state.shape[1]
         side = np.zeros((blocks, st.HALF_SIDE_ROWS, n if blocks > 1 else 1))
-        st.gradient_pass_half(b.state, work, side, *lists, b.opts, n_active)
+        pk = pair_buffer(n)
+        st.gradient_pass_half(b.state, work, side, pk, *lists, b.opts, n_active)
         assert not side.any()  # added in and cleared for the next pass
         st.force_pass_half(b.state, work, side, b.temp, *lists[2:], b.mat, b.opts, n_active)
         assert not side.any()

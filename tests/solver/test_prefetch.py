@@ -8,6 +8,7 @@ import pytest
 from solver import fields as f
 from solver import step as st
 from solver.artificial_stress import smoothed_artificial_stress
+from solver.packed import pair_buffer
 from solver.prefetch import PREFETCH_DISTANCE, last_level_cache_bytes, prefetch_distance
 from tests.solver.test_freezing import advance, small_run
 from tests.solver.test_half_pairs import random_block
@@ -21,9 +22,12 @@ def pair_passes(b, blocks, distance):
     lists = [a.copy() for a in b.ns.lists()]
     n = b.state.shape[1]
     side = np.zeros((blocks, st.HALF_SIDE_ROWS, n if blocks > 1 else 1))
-    st.gradient_pass_half(b.state, work, side, *lists, b.opts)
+    pk = pair_buffer(n)
+    st.gradient_pass_half(b.state, work, side, pk, *lists, b.opts)
     vl, vnn, nbr, nnb, nb_dwr, nb_w = lists
-    smoothed_artificial_stress(b.state, work, side, nbr, nnb, nb_w, b.h, 0.3, True, -1, distance)
+    smoothed_artificial_stress(
+        b.state, work, side, pk, nbr, nnb, nb_w, b.h, 0.3, True, -1, distance
+    )  # fmt: skip
     st.force_pass_half(b.state, work, side, b.temp, nbr, nnb, nb_dwr, nb_w, b.mat, b.opts)
     return [work, *lists]
 
