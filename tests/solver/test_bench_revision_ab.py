@@ -1,6 +1,6 @@
-"""`bench/revision_ab.py` (issue #7): an earlier revision's solver unpacks as its own package,
-every import of `solver` in it rewritten, so that it loads beside the live one without
-touching it. (Timing both takes their compilation, minutes: the benchmark's, not a test's.)"""
+"""`bench/revision_ab.py` (issue #7): an earlier revision's solver and bench/cutting.py unpack
+as their own package and module, every import of `solver` in them rewritten, so that they load
+beside the live ones without touching them. (Timing both takes their compilation, minutes: the benchmark's, not a test's.)"""
 
 import subprocess
 import sys
@@ -39,7 +39,7 @@ def test_a_revision_loads_beside_the_live_solver(tmp_path):
     sha = ab.rev_sha("HEAD")
     dest = ab.unpack_revision(sha, base=tmp_path)
     assert dest == tmp_path / sha
-    sources = list((dest / ab.PACKAGE).rglob("*.py"))
+    sources = [*(dest / ab.PACKAGE).rglob("*.py"), dest / f"{ab.BENCH_MODULE}.py"]
     assert len(sources) > 20 and (dest / ab.PACKAGE / "materials").is_dir()
     for path in sources:
         assert not ab.IMPORT.search(path.read_text()), path  # no import of `solver` left
@@ -50,11 +50,12 @@ def test_a_revision_loads_beside_the_live_solver(tmp_path):
         "from tests.solver.bench_scripts import load\n"
         "import solver.driver\n"
         "live = numba.config.CACHE_DIR\n"
-        f"driver = load('revision_ab').load_revision({sha!r}, Path({str(tmp_path)!r}))\n"
-        "import solver_rev\n"
+        f"cut = load('revision_ab').load_revision({sha!r}, Path({str(tmp_path)!r}))\n"
+        "import solver_rev.driver\n"
         "assert numba.config.CACHE_DIR == live  # put back for the live solver\n"
         "assert solver_rev.numba_cache.CACHE_DIR != live  # REV's kernels: their own folder\n"
-        "assert driver is solver_rev.driver and driver.CuttingRun is not solver.driver.CuttingRun\n"
+        "assert cut.CuttingRun is solver_rev.driver.CuttingRun is not solver.driver.CuttingRun\n"
+        "assert cut.st.__name__ == 'solver_rev.step' and callable(cut.profile_steps)\n"
         f"assert solver_rev.__file__.startswith({str(dest)!r})\n"
         "assert solver_rev.driver.st.__name__ == 'solver_rev.step'\n"
         "print(len(solver_rev.DEFAULT_SCENE))\n"
