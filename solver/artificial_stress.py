@@ -79,7 +79,7 @@ def smoothed_stress_block(state, work, side_b, pk, nbr, nnb, nb_w, w0, n, lo, hi
         for q in range(4):
             pk[i, pkd.SUM0 + q] = 0.0
     for i in range(lo, hi):
-        if pf > 0:  # as step.force_half_block
+        if pf > 0:  # as step.gradient_half_block
             ip = i + pf
             if ip < n_all:
                 prefetch(pk, (ip, 0))

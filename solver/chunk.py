@@ -79,8 +79,8 @@ def run_chunk(
 ):
     """Advance until clock[C_T] ≥ t_stop; returns (steps done, reason). Only the particles
     i < n_active are advanced (the driver puts frozen ones last); n_active < 0: all. `side`:
-    the half-pair passes' rows, one block per thread (step.half_side_buffer); `pk`: their
-    packed rows of every particle (packed.pair_buffer)."""
+    the half-pair passes' rows, one block per thread (step.half_side_buffer); `pk`: the
+    gradient and smoothing passes' packed rows of every particle (packed.pair_buffer)."""
     h = opts[st.O_H]
     r_list = list_radius(h, opts[st.O_DX])
     half_skin = 0.5 * (r_list - 2.0 * h)
