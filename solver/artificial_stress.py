@@ -72,7 +72,7 @@ def smoothed_stress_block(state, work, side_b, pk, nbr, nnb, nb_w, w0, n, lo, hi
     """Σ_j V_j σ_j W_ij (rows RXX, RYY, RXY) and Σ_j V_j W_ij (row RHO_NEW) of the particles
     lo ≤ i < hi, self term included; on the half list each pair adds to both particles, into
     pk's sums (j < hi; then into work[SMOOTHING_SUMS]) or side_b (j ≥ hi), as
-    step.gradient_half_block does; the inputs from pk (packed.pack_smoothing). `pf`: the
+    step.gradient_half_block does; the inputs from pk (packed.SMOOTHING_INPUTS). `pf`: the
     prefetch distance (prefetch.py; 0 = none)."""
     n_all = state.shape[1]
     for i in range(lo, hi):
@@ -147,7 +147,7 @@ def smoothed_artificial_stress(
     step.O_PREFETCH (half lists only)."""
     n = state.shape[1] if n_active < 0 else n_active
     w0 = w(0.0, h)
-    pkd.pack_smoothing(state, pk)
+    pkd.pack(state, pk, pkd.SMOOTHING_INPUTS)
     blocks = side.shape[0] if half else 1
     if not half:  # the full list: each particle sums its own neighbours, no scatter
         for i in prange(n):

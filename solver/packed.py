@@ -5,7 +5,7 @@ the sums it adds to it, one row per particle.
 The solver's arrays hold one row per field (state[X], work[LXX], …), so a pair loop that reads
 6 fields of j and adds to 4–7 touches 10–13 cache lines of j per pair (fewer where the js of
 neighbouring pairs share lines: the particles are in cell order). Before its pair loop each of
-these passes copies the fields it reads into its columns of one row per particle (`pack_*`),
+these passes copies the fields it reads into its columns of one row per particle (`pack`),
 sums into that row's second line, and copies the sums back into `work` after it: 2 lines of j
 per pair. The copies are of values and the sums are added in the same order, so each pass
 block's sums are the field rows' to the last bit. Whether a whole step is depends on the
@@ -31,10 +31,11 @@ ROW_WIDTH = 16
 SUM0 = 8  # the first column of the sums: SUM0 + q is the pass's sum q
 LINE_BYTES = 64
 
-# the gradient pass's inputs (step.gradient_half_block)
-G_X, G_Y, G_VX, G_VY, G_MASS, G_RHO = 0, 1, 2, 3, 4, 5
-# the smoothing pass's inputs (artificial_stress.smoothed_stress_block)
-S_MASS, S_RHO, S_P, S_SXX, S_SYY, S_SXY = 0, 1, 2, 3, 4, 5
+# the fields each pass reads of j, in their order in its packed columns 0…
+GRADIENT_INPUTS = (f.X, f.Y, f.VX, f.VY, f.MASS, f.RHO)  # step.gradient_half_block
+G_X, G_Y, G_VX, G_VY, G_MASS, G_RHO = range(len(GRADIENT_INPUTS))
+SMOOTHING_INPUTS = (f.MASS, f.RHO, f.P, f.SXX, f.SYY, f.SXY)  # artificial_stress
+S_MASS, S_RHO, S_P, S_SXX, S_SYY, S_SXY = range(len(SMOOTHING_INPUTS))
 
 
 def pair_buffer(n: int) -> np.ndarray:
@@ -45,27 +46,12 @@ def pair_buffer(n: int) -> np.ndarray:
 
 
 @njit(cache=True, fastmath=False, parallel=True)
-def pack_gradient(state, pk):
-    """The gradient pass's inputs of every particle into pk (the j side reaches all)."""
+def pack(state, pk, rows):
+    """The fields `rows` of state of every particle into pk's columns 0… (the j side of a
+    pair reaches every particle)."""
     for i in prange(state.shape[1]):
-        pk[i, G_X] = state[f.X, i]
-        pk[i, G_Y] = state[f.Y, i]
-        pk[i, G_VX] = state[f.VX, i]
-        pk[i, G_VY] = state[f.VY, i]
-        pk[i, G_MASS] = state[f.MASS, i]
-        pk[i, G_RHO] = state[f.RHO, i]
-
-
-@njit(cache=True, fastmath=False, parallel=True)
-def pack_smoothing(state, pk):
-    """The smoothing pass's inputs of every particle into pk."""
-    for i in prange(state.shape[1]):
-        pk[i, S_MASS] = state[f.MASS, i]
-        pk[i, S_RHO] = state[f.RHO, i]
-        pk[i, S_P] = state[f.P, i]
-        pk[i, S_SXX] = state[f.SXX, i]
-        pk[i, S_SYY] = state[f.SYY, i]
-        pk[i, S_SXY] = state[f.SXY, i]
+        for q in range(len(rows)):
+            pk[i, q] = state[rows[q], i]
 
 
 @njit(cache=True, fastmath=False)

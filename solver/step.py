@@ -500,7 +500,7 @@ def gradient_half_block(
 ):  # fmt: skip
     """The pairs of the particles lo ≤ i < hi: their W, ∇W into nbr/nnb/nb_w/nb_dwr, the sums
     M_i and G_i of both particles into pk's sums (j < hi; then into work[GRADIENT_SUMS]) or
-    side_b (j ≥ hi); the inputs from pk (packed.pack_gradient)."""
+    side_b (j ≥ hi); the inputs from pk (packed.GRADIENT_INPUTS)."""
     h = opts[O_H]
     inv_h = 1.0 / h
     sigma = sigma_2d(h)
@@ -610,7 +610,7 @@ def gradient_pass_half(
     correct = opts[O_KERNEL_CORRECTION] != 0.0
     keep_l = opts[O_MOMENTUM_CORRECTION] != 0.0
     blocks = side.shape[0]
-    pkd.pack_gradient(state, pk)
+    pkd.pack(state, pk, pkd.GRADIENT_INPUTS)
     # one block too goes through the prange, as in the smoothing pass (force_pass_half calls
     # it inline): so compiled, the packed passes give the field-row passes' numbers to the
     # last bit (packed.py); inline, LLVM's fast-math evaluation put M_i one rounding apart

@@ -22,15 +22,17 @@ def test_rows_start_on_a_cache_line(n):
 
 
 def test_each_pack_copies_its_fields_into_its_columns():
+    for inputs in (pkd.GRADIENT_INPUTS, pkd.SMOOTHING_INPUTS):
+        assert len(set(inputs)) == len(inputs) <= pkd.SUM0  # never into the sums' line
     b = random_block(True)
     s = b.state
     pk = pkd.pair_buffer(s.shape[1])
-    pkd.pack_gradient(s, pk)
+    pkd.pack(s, pk, pkd.GRADIENT_INPUTS)
     gradient = {pkd.G_X: s[f.X], pkd.G_Y: s[f.Y], pkd.G_VX: s[f.VX], pkd.G_VY: s[f.VY],
                 pkd.G_MASS: s[f.MASS], pkd.G_RHO: s[f.RHO]}  # fmt: skip
     for col, row in gradient.items():
         np.testing.assert_array_equal(pk[:, col], row)
-    pkd.pack_smoothing(s, pk)
+    pkd.pack(s, pk, pkd.SMOOTHING_INPUTS)
     smoothing = {pkd.S_MASS: s[f.MASS], pkd.S_RHO: s[f.RHO], pkd.S_P: s[f.P],
                  pkd.S_SXX: s[f.SXX], pkd.S_SYY: s[f.SYY], pkd.S_SXY: s[f.SXY]}  # fmt: skip
     for col, row in smoothing.items():
