@@ -13,7 +13,7 @@ compiled code around the blocks as well: under the pair passes' fast-math flags 
 evaluate the same expression another way in another context (one block called inline in the
 gradient pass put M_i one rounding apart at ~15 % of the particles). With the choice the
 passes make, runs give the field-row code's records to the last bit (docs/performance.md
-says which runs were checked, with bench/revision_ab.py and the draft L9).
+says which runs were checked: bench/revision_ab.py's, the draft L9, a two-block whole cut).
 
 The force pass reads 16 fields of j and adds to 7; packed the same way it ran 3–12 % slower
 (the copy of 16 rows, ~1.5 ms a step at 100k particles, cost more than the gathers saved),
