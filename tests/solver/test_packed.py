@@ -8,8 +8,8 @@ import pytest
 from solver import fields as f
 from solver import packed as pkd
 from solver import step as st
-from solver.artificial_stress import smoothed_artificial_stress
 from tests.solver.test_half_pairs import random_block
+from tests.solver.test_prefetch import pair_passes
 
 
 @pytest.mark.parametrize("n", [1, 7, 1000])
@@ -39,20 +39,6 @@ def test_each_pack_copies_its_fields_into_its_columns():
         np.testing.assert_array_equal(pk[:, col], row)
 
 
-def three_passes(b, pk, blocks):
-    """Gradient, smoothing and force pass (chunk.run_chunk's order) on copies; their work."""
-    work = b.work.copy()
-    lists = [a.copy() for a in b.ns.lists()]
-    n = b.state.shape[1]
-    side = np.zeros((blocks, st.HALF_SIDE_ROWS, n if blocks > 1 else 1))
-    state = b.state.copy()
-    st.gradient_pass_half(state, work, side, pk, *lists, b.opts)
-    _, _, nbr, nnb, nb_dwr, nb_w = lists
-    smoothed_artificial_stress(state, work, side, pk, nbr, nnb, nb_w, b.h, 0.3, True)
-    st.force_pass_half(state, work, side, b.temp, nbr, nnb, nb_dwr, nb_w, b.mat, b.opts)
-    return state, work, lists
-
-
 @pytest.mark.parametrize("blocks", [1, 3])
 def test_the_packed_rows_are_scratch(blocks):
     b = random_block(True)
@@ -60,11 +46,11 @@ def test_the_packed_rows_are_scratch(blocks):
     for row in (f.SXX, f.SYY, f.SXY, f.P):  # stresses for the smoothing pass (tension somewhere)
         b.state[row] = rng.normal(0.0, 1e9, b.state.shape[1])
     n = b.state.shape[1]
-    clean = three_passes(b, pkd.pair_buffer(n), blocks)
+    clean = pair_passes(b, blocks, 0, pkd.pair_buffer(n))  # [state, work, *lists]
     assert np.abs(clean[1][list(st.FORCE_SUMS[:2])]).max() > 0.0
     dirty = pkd.pair_buffer(n)
     dirty[:] = rng.normal(0.0, 1e30, dirty.shape)
     dirty[::7] = np.nan
-    again = three_passes(b, dirty, blocks)
-    for a, c in zip([clean[0], clean[1], *clean[2]], [again[0], again[1], *again[2]], strict=True):
+    again = pair_passes(b, blocks, 0, dirty)
+    for a, c in zip(clean, again, strict=True):
         np.testing.assert_array_equal(a, c)

@@ -14,22 +14,24 @@ from tests.solver.test_freezing import advance, small_run
 from tests.solver.test_half_pairs import random_block
 
 
-def pair_passes(b, blocks, distance):
+def pair_passes(b, blocks, distance, pk=None):
     """The step's three half-pair passes in chunk.run_chunk's order (gradient, smoothing,
-    force) on copies of b's work and lists; those copies."""
+    force) on copies of b's state, work and lists, with the packed rows pk (fresh ones when
+    None); those copies."""
     b.opts[st.O_PREFETCH] = distance
+    state = b.state.copy()
     work = b.work.copy()
     lists = [a.copy() for a in b.ns.lists()]
-    n = b.state.shape[1]
+    n = state.shape[1]
     side = np.zeros((blocks, st.HALF_SIDE_ROWS, n if blocks > 1 else 1))
-    pk = pair_buffer(n)
-    st.gradient_pass_half(b.state, work, side, pk, *lists, b.opts)
+    pk = pair_buffer(n) if pk is None else pk
+    st.gradient_pass_half(state, work, side, pk, *lists, b.opts)
     vl, vnn, nbr, nnb, nb_dwr, nb_w = lists
     smoothed_artificial_stress(
-        b.state, work, side, pk, nbr, nnb, nb_w, b.h, 0.3, True, -1, distance
+        state, work, side, pk, nbr, nnb, nb_w, b.h, 0.3, True, -1, distance
     )  # fmt: skip
-    st.force_pass_half(b.state, work, side, b.temp, nbr, nnb, nb_dwr, nb_w, b.mat, b.opts)
-    return [work, *lists]
+    st.force_pass_half(state, work, side, b.temp, nbr, nnb, nb_dwr, nb_w, b.mat, b.opts)
+    return [state, work, *lists]
 
 
 @pytest.mark.parametrize("blocks", [1, 3])
@@ -40,7 +42,7 @@ def test_pair_passes_are_bit_identical_with_and_without_prefetch(blocks):
     for row in (f.SXX, f.SYY, f.SXY, f.P):  # stresses for the smoothing pass (tension somewhere)
         b.state[row] = rng.normal(0.0, 1e9, b.state.shape[1])
     off = pair_passes(b, blocks, 0)
-    assert off[4].sum() > 0 and np.any(off[0][f.RXX] != 0.0)  # pairs listed, R smoothed
+    assert off[5].sum() > 0 and np.any(off[1][f.RXX] != 0.0)  # pairs listed, R smoothed
     for distance in (1, PREFETCH_DISTANCE, 10 * b.state.shape[1]):
         on = pair_passes(b, blocks, distance)
         for a, c in zip(off, on, strict=True):
