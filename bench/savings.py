@@ -2,6 +2,7 @@
 physics switch per step.
 
     python bench/savings.py [--tier draft] [--scene default|a2024] [--seeds N]
+                            [--first-seed 0] [--arms on,off[,nudged]] [--merge F.json ...]
                             [--switch-ppc 30] [--steps 200] [--rounds 1] [--advance 50]
                             [--same-state] [--json] [--only freeze|switches]
 
@@ -14,6 +15,16 @@ be a chaotic flow: the segmented Ti6Al4V chip is), against which the freezing di
 judged: the difference of the means, with the scatter (sample std) of each ensemble. Printed:
 F_c, F_t, Ra, wall time, frozen share of particle-steps, and the differences. A run that stops
 with a diagnosis is reported as such and left out of the means.
+
+A chaotic chip does not repeat to 1 % under *any* change, however small: so each seed is also
+compared in pairs. `--arms on,off,nudged` adds a third run per seed, freezing off with every
+free particle displaced by ±NUDGE_DX · dx (1e-12 dx: a few dozen roundings of a coordinate,
+what a reordered sum does to a run); per seed the paired difference on − off is set beside
+nudged − off, and the mean absolute paired difference of each arm is printed. If freezing's
+is no larger than the nudge's, freezing changes the result no more than rounding does.
+`--first-seed S` runs seeds S … S + N − 1 (to share the seeds between processes);
+`--merge A.json B.json …` reads the runs of earlier `--json` outputs and prints the summary of
+them all (nothing is run).
 
 Switches: the same scene at `--switch-ppc` timed for `--steps` steps (bench/cutting.py's
 timer) with each switch in turn: the default (adiabatic, no damage, artificial stress, XSPH)
@@ -53,6 +64,7 @@ import numpy as np
 
 import solver
 from solver import chunk as ch
+from solver import fields as f
 from solver import step as st
 from solver.driver import CuttingRun
 
@@ -90,7 +102,22 @@ def base_scene(name: str) -> dict:
     return dict(solver.DEFAULT_SCENE)
 
 
-def whole_run(tier: str, freeze: bool, seed: int, scene_name: str = "default") -> dict:
+NUDGE_DX = 1e-12  # the `nudged` arm's displacement of each free particle, in units of dx
+ARMS = ("on", "off", "nudged")
+
+
+def nudge_lattice(state: np.ndarray, dx_m: float, seed: int) -> None:
+    """Displace every free particle's (x, y) by uniform amounts in ±NUDGE_DX · dx, in place
+    (drawn apart from the lattice seed's own jitter, solver/workpiece.py)."""
+    rng = np.random.default_rng(1_000_003 + seed)
+    free = state[f.FIXED] == 0.0
+    for row in (f.X, f.Y):
+        state[row, free] += NUDGE_DX * dx_m * rng.uniform(-1.0, 1.0, int(free.sum()))
+
+
+def whole_run(
+    tier: str, freeze: bool, seed: int, scene_name: str = "default", nudge: bool = False
+) -> dict:
     scene = solver.apply_parameters(
         base_scene(scene_name), {"physics.freeze": freeze, "resolution.lattice_seed": seed}
     )
@@ -99,13 +126,17 @@ def whole_run(tier: str, freeze: bool, seed: int, scene_name: str = "default") -
     from solver.errors import InstabilityError
     from solver.outputs import build_result
 
+    if nudge:
+        nudge_lattice(run.state, run.dx, seed)
     run.warm_up()
+    arm = "nudged" if nudge else ("on" if freeze else "off")
     try:
         run.advance_to_end(None)
     except InstabilityError as e:
-        return {"freeze": freeze, "seed": seed, "diagnosis": e.diagnosis}
+        return {"arm": arm, "freeze": freeze, "seed": seed, "diagnosis": e.diagnosis}
     r = build_result(scene, run.state_dict(), run.geometry(), run.record()).to_dict()
     return {
+        "arm": arm,
         "freeze": freeze,
         "seed": seed,
         "fc_n_per_mm": r["forces"]["fc_n_per_mm"],
@@ -115,6 +146,7 @@ def whole_run(tier: str, freeze: bool, seed: int, scene_name: str = "default") -
         "energy_error_pct": r["energy"]["balance_error_pct"],
         "wall_s": run.wall_s,  # the driver's own, compilation excluded
         "frozen_pct": r["health"]["frozen_pct"],
+        "thaws": run.thaws,  # chunks a guard of the frozen particles ended (solver/freezing.py)
         "particles": r["health"]["particles"],
         "steps": r["health"]["steps"],
     }
@@ -138,13 +170,34 @@ def ensemble(runs: list[dict]) -> dict:
     return out
 
 
-def freezing(tier: str, out, scene_name: str = "default", seeds: int = 2) -> dict:
-    runs = {"on": [], "off": []}
-    for seed in range(seeds):
-        for mode in ("on", "off"):
-            r = whole_run(tier, mode == "on", seed, scene_name)
-            runs[mode].append(r)
-            print(f"freeze {mode:3s} seed {seed}: {r}", file=out, flush=True)
+def paired(runs: dict[str, list[dict]], arm: str) -> dict:
+    """Per seed, `arm` − off in % of off (both finished), and their mean absolute value."""
+    off = {r["seed"]: r for r in runs["off"] if "diagnosis" not in r}
+    pairs = [
+        (r, off[r["seed"]]) for r in runs.get(arm, []) if "diagnosis" not in r and r["seed"] in off
+    ]
+    out = {"seeds": [a["seed"] for a, _ in pairs]}
+    for k in KEYS:
+        d = [pct(a[k], b[k]) for a, b in pairs if a[k] is not None and b[k]]
+        out[k] = {"per_seed_pct": d, "mean_abs_pct": float(np.mean(np.abs(d))) if d else None}
+    return out
+
+
+def freezing(
+    tier: str, out, scene_name: str = "default", seeds: int = 2, first_seed: int = 0,
+    arms: tuple[str, ...] = ("on", "off"),
+) -> dict:  # fmt: skip
+    runs: dict[str, list[dict]] = {arm: [] for arm in arms}
+    for seed in range(first_seed, first_seed + seeds):
+        for arm in arms:
+            r = whole_run(tier, arm == "on", seed, scene_name, nudge=arm == "nudged")
+            runs[arm].append(r)
+            print(f"freeze {arm:6s} seed {seed}: {r}", file=out, flush=True)
+    return freezing_summary(runs, out, scene_name, tier)
+
+
+def freezing_summary(runs: dict[str, list[dict]], out, scene_name: str, tier: str) -> dict:
+    """Means, scatter and paired differences of the runs of each arm (`freezing`, `--merge`)."""
     on, off = ensemble(runs["on"]), ensemble(runs["off"])
     diff, scatter = {}, {}
     for k in KEYS:
@@ -162,8 +215,21 @@ def freezing(tier: str, out, scene_name: str = "default", seeds: int = 2) -> dic
         + (f"  time saved {saved:.1f} %" if saved is not None else ""),
         file=out,
     )  # fmt: skip
-    return {"scene": scene_name, "tier": tier, "seeds": seeds, "runs": runs, "on": on,
-            "off": off, "diff_pct": diff, "scatter_pct": scatter, "time_saved_pct": saved}  # fmt: skip
+    pairs = {arm: paired(runs, arm) for arm in ("on", "nudged") if runs.get(arm)}
+    for arm, p in pairs.items():
+        print(
+            f"paired {arm} − off, mean |Δ| %: "
+            + "  ".join(
+                f"{k} {p[k]['mean_abs_pct']:.3g}" if p[k]["mean_abs_pct"] is not None
+                else f"{k} -" for k in KEYS
+            )
+            + f"  (seeds {p['seeds']})",
+            file=out,
+        )  # fmt: skip
+    seeds = sorted({r["seed"] for arm_runs in runs.values() for r in arm_runs})
+    return {"scene": scene_name, "tier": tier, "seeds": len(seeds), "seed_list": seeds,
+            "runs": runs, "on": on, "off": off, "diff_pct": diff, "scatter_pct": scatter,
+            "time_saved_pct": saved, "paired": pairs}  # fmt: skip
 
 
 def switch_run(ppc: int, change: dict) -> CuttingRun:
@@ -273,6 +339,9 @@ def main(argv=None) -> int:
     ap.add_argument("--tier", default="draft", choices=["draft", "standard", "fine"])
     ap.add_argument("--scene", default="default", choices=["default", "a2024"])
     ap.add_argument("--seeds", type=int, default=2)
+    ap.add_argument("--first-seed", type=int, default=0)
+    ap.add_argument("--arms", default="on,off", help="freeze: on,off[,nudged]")
+    ap.add_argument("--merge", nargs="+", type=Path, help="freeze: summarise these --json outputs")
     ap.add_argument("--switch-ppc", type=int, default=30)
     ap.add_argument("--steps", type=int, default=200)
     ap.add_argument("--rounds", type=int, default=1, help="switches: timings per run, rotated")
@@ -285,12 +354,23 @@ def main(argv=None) -> int:
     a = ap.parse_args(argv)
     out = sys.stderr if a.json else sys.stdout
     result = {}
-    if a.only in (None, "switches"):
+    if a.only in (None, "switches") and not a.merge:
         timed = switches_same_state if a.same_state else switches
         result["switches"] = timed(a.switch_ppc, a.steps, out, a.rounds, a.advance)
         result["same_state"] = a.same_state
-    if a.only in (None, "freeze"):
-        result["freezing"] = freezing(a.tier, out, a.scene, a.seeds)
+    arms = tuple(a.arms.split(","))
+    if not {"on", "off"} <= set(arms) <= set(ARMS):
+        ap.error(f"--arms: on and off, and optionally nudged (got {a.arms!r})")
+    if a.merge:
+        merged: dict[str, list[dict]] = {}
+        for path in a.merge:
+            fz = json.loads(path.read_text().strip().splitlines()[-1])["freezing"]
+            for arm, arm_runs in fz["runs"].items():
+                merged.setdefault(arm, []).extend(arm_runs)
+        result["freezing"] = freezing_summary(merged, out, fz["scene"], fz["tier"])
+        result["merged"] = [str(p) for p in a.merge]
+    elif a.only in (None, "freeze"):
+        result["freezing"] = freezing(a.tier, out, a.scene, a.seeds, a.first_seed, arms)
     result.update(
         machine=platform.node(),
         date=datetime.now(UTC).isoformat(timespec="seconds"),

@@ -37,6 +37,7 @@ from solver import fields as f  # noqa: E402
 from solver import step as st  # noqa: E402
 from solver.block import Block  # noqa: E402
 from solver.driver import PARALLEL_MIN_PARTICLES, chunk_side  # noqa: E402
+from solver.freezing import no_guard  # noqa: E402
 from solver.materials import card_to_params, validate_card  # noqa: E402
 from solver.packed import pair_buffer  # noqa: E402
 from solver.timestep import stable_dt  # noqa: E402
@@ -124,7 +125,7 @@ def advance(block: Block, steps: int, t_stop_s: float = math.inf) -> int:
             block.state, block.work, block.temp, block.dmg, ns.grid, ns.cell_start, ns.cell_count,
             ns.cell_particles, ns.particle_cell, *ns.lists(), block.mat, block.opts, block.tool,
             block.ledger, block.penetration, block.clock, t_stop_s, *(b[done:] for b in buffers),
-            side, pk,
+            side, pk, no_guard(),
         )  # fmt: skip
         done += int(n)
         if why == ch.NEIGHBOUR_OVERFLOW and ns.grow():

@@ -16,6 +16,7 @@ from solver import contact as ct
 from solver import fields as f
 from solver import step as st
 from solver.driver import PARALLEL_MIN_PARTICLES, chunk_side, options
+from solver.freezing import no_guard
 from solver.kernel import SUPPORT
 from solver.neighbours import NeighbourSearch, make_grid
 from solver.packed import pair_buffer
@@ -112,7 +113,7 @@ class Block:
                 self.state, self.work, self.temp, self.dmg, ns.grid, ns.cell_start, ns.cell_count,
                 ns.cell_particles, ns.particle_cell, *ns.lists(), self.mat, self.opts,
                 self.tool, self.ledger, self.penetration, self.clock, t_stop_s, *self.buffers,
-                side, pk,
+                side, pk, no_guard(),
             )  # fmt: skip
             if why == ch.NEIGHBOUR_OVERFLOW and ns.grow():
                 continue

@@ -20,6 +20,7 @@ from solver import tool as tl
 from solver.artificial_stress import smoothed_artificial_stress
 from solver.constitutive import constitutive_pass
 from solver.density_reinit import reinitialise_density
+from solver.freezing import guard_stirred
 from solver.neighbours import bin_particles, gather_neighbours, list_radius
 from solver.timestep import stable_dt
 
@@ -36,6 +37,7 @@ LOST = 2  # a particle left the neighbour grid
 NEIGHBOUR_OVERFLOW = 3  # the Verlet list is full (neighbours.NeighbourSearch.grow)
 DT_COLLAPSE = 4  # Δt below 1e-3 of the initial one, or not finite
 DT_COLLAPSE_RATIO = 1e-3
+THAW = 5  # a guard of the frozen particles left rest (freezing.py): thaw before the next step
 
 
 @njit(cache=True, fastmath=False)
@@ -75,12 +77,14 @@ def run_chunk(
     buf_dt,
     side,
     pk,
+    guard,
     n_active=-1,
 ):
     """Advance until clock[C_T] ≥ t_stop; returns (steps done, reason). Only the particles
     i < n_active are advanced (the driver puts frozen ones last); n_active < 0: all. `side`:
     the half-pair passes' rows, one block per thread (step.half_side_buffer); `pk`: the
-    gradient and smoothing passes' packed rows of every particle (packed.pair_buffer)."""
+    gradient and smoothing passes' packed rows of every particle (packed.pair_buffer); `guard`:
+    the frozen particles' guard band (freezing.py; `freezing.no_guard()` when none is frozen)."""
     h = opts[st.O_H]
     r_list = list_radius(h, opts[st.O_DX])
     half_skin = 0.5 * (r_list - 2.0 * h)
@@ -146,4 +150,6 @@ def run_chunk(
         if not (new_dt > DT_COLLAPSE_RATIO * clock[C_DT0]):
             return s, DT_COLLAPSE
         clock[C_DT] = new_dt
+        if guard.shape[0] > 0 and guard_stirred(state, work, temp, mat, opts, guard):
+            return s, THAW
     return s, DONE

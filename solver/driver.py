@@ -29,6 +29,7 @@ from solver import step as st
 from solver import tool as tl
 from solver.errors import InstabilityError
 from solver.fragments import bonded_components
+from solver.freezing import guard_band, near_cells, no_guard, rest_mask
 from solver.kernel import w
 from solver.neighbours import NeighbourSearch, cell_order, make_grid
 from solver.outputs.energy import stored_elastic_energy
@@ -60,22 +61,23 @@ PENETRATION_LIMIT_DX = 1.0  # deeper than one spacing inside the tool is a faile
 # independent of the machine's core count (the half-pair blocks follow the threads).
 PARALLEL_MIN_PARTICLES = 4000
 
-# Particle freezing (`physics.freeze`, off by default: see scene_fields.py): at every chunk boundary a particle is frozen — kept
-# as a neighbour, with its state, but not advanced — when it is
+# Particle freezing (`physics.freeze`, off by default: see scene_fields.py): at every chunk
+# boundary a particle is frozen — kept as a neighbour, with its state, but not advanced — when it is
 #   (1) far ahead of the edge and undeformed (x < x_edge − D, ε_p = 0), or far behind it and
 #       part of the machined workpiece, never of the chip (x > x_edge + D, y0 below the cut
 #       line), with D the scene's own shear-zone margin (4 h_uc + r_β: the workpiece already
 #       ends there ahead of the final tool position, scene.workpiece_extent) plus one kernel
 #       support and one chunk of tool travel;
-#   (2) at rest, |v| < REST_SPEED_FRACTION · v_c; (3) not yielding, ε̇_p = 0; and, with
-#       conduction, (4) within 1 K of room temperature;
-#   and (5) no particle within a cell (≥ r_list) of it fails (1)–(4): a frozen particle's own
+#   (2) exactly at rest: v, a and ∇v zero, not yielding and, with conduction, at room
+#       temperature (freezing.at_rest: the rates of such a particle among others at rest are
+#       exactly zero, so skipping it changes no bit of the result);
+#   and (3) no particle within a cell (≥ r_list) of it fails (1)–(2): a frozen particle's own
 #       state cannot change, so its active neighbours decide (`frozen_mask`).
-# A frozen particle thaws at the next boundary where it no longer qualifies. Chip particles
-# (y0 above the cut line, or deformed ahead of the edge) are never frozen: a frozen chip
-# fragment would be a rigid obstacle for the chip behind it.
-REST_SPEED_FRACTION = 1e-3
-REST_TEMPERATURE_K = 1.0
+# Those active neighbours are the guard band (freezing.py): the step in which one of them
+# leaves rest ends the chunk (chunk.THAW) and the frozen particles within a cell of it thaw
+# before the next step (`_reorder(thaw_only=True)`); at the next chunk boundary the whole set
+# is decided afresh. Chip particles (y0 above the cut line, or deformed ahead of the edge) are
+# never frozen: a frozen chip fragment would be a rigid obstacle for the chip behind it.
 
 # Erosion of detached fragments (`physics.damage` on only). Failed material (D ≥ 1) carries no
 # tension (physics.md §3): it bonds to nothing, so fracture can cut material off the
@@ -203,7 +205,9 @@ class CuttingRun:
             SHEAR_ZONE_MARGIN_H_UC * self.h_uc + si["edge_radius_m"] + 2.0 * self.h
             + self.chunk_travel_m
         )  # fmt: skip
-        self.rest_speed = REST_SPEED_FRACTION * si["cutting_speed_m_s"]
+        self.guard = no_guard()  # the frozen particles' active neighbours (freezing.py)
+        self.thaws = 0  # chunks ended early by a guard leaving rest
+        self._held: list[list[np.ndarray]] = []  # force rows of chunks ended by a thaw
 
     # -- the loop ---------------------------------------------------------------------------
     def _chunk(self, t_stop: float) -> tuple[int, int]:
@@ -212,7 +216,7 @@ class CuttingRun:
         return ch.run_chunk(
             self.state, self.work, self.temp, self.dmg, ns.grid, ns.cell_start, ns.cell_count, ns.cell_particles,
             ns.particle_cell, *ns.lists(), self.mat, self.opts, self.tool, self.ledger, self.penetration,
-            self.clock, t_stop, *self.buffers, self.side, self.pk, self.n_active,
+            self.clock, t_stop, *self.buffers, self.side, self.pk, self.guard, self.n_active,
         )  # fmt: skip
 
     def use_threads(self, threads: int, min_particles: int = PARALLEL_MIN_PARTICLES) -> None:
@@ -238,7 +242,7 @@ class CuttingRun:
             t_stop = self.t_end * k / CHUNKS
             while self.clock[ch.C_T] < t_stop:
                 n_done, why = self._chunk(t_stop)
-                self._sample(n_done)
+                self._sample(n_done, hold=why == ch.THAW)
                 self._check(why)
             self._reorder()
             self.max_contact_temp = max(self.max_contact_temp, self._contact_temperature())
@@ -256,15 +260,22 @@ class CuttingRun:
                 )
         self.wall_s = time.perf_counter() - t_wall
 
-    def _sample(self, n_done: int) -> None:
-        if n_done == 0:
-            return
+    def _sample(self, n_done: int, hold: bool = False) -> None:
+        """Count the chunk's particle-updates and add its force samples (SAMPLES_PER_CHUNK
+        means) to the series; `hold`: the chunk was ended early by a thaw, so its rows wait
+        for the rest of the chunk (the series keeps one sample rate whatever thaws)."""
         self.particle_updates += n_done * self.n_active
         self.particle_steps += n_done * self.state.shape[1]
-        t, fc, ft, dt = (b[:n_done] for b in self.buffers)
+        if n_done > 0:
+            self._held.append([b[:n_done].copy() for b in self.buffers])
+        if hold or not self._held:
+            return
+        t, fc, ft, dt = (np.concatenate(rows) for rows in zip(*self._held, strict=True))
+        self._held = []
+        n_rows = t.size
         self.dt_min = min(self.dt_min, float(dt.min()))
         self.dt_max = max(self.dt_max, float(dt.max()))
-        for part in np.array_split(np.arange(n_done), min(SAMPLES_PER_CHUNK, n_done)):
+        for part in np.array_split(np.arange(n_rows), min(SAMPLES_PER_CHUNK, n_rows)):
             wgt = dt[part]
             self.series.append(
                 np.array(
@@ -307,6 +318,9 @@ class CuttingRun:
                 f"a particle went {self.penetration[deepest] * 1e6:.2f} µm into the tool (limit {PENETRATION_LIMIT_DX} dx)",
                 deepest,
             )
+        if why == ch.THAW:
+            self.thaws += 1
+            self._reorder(thaw_only=True)
 
     def _outside_mask(self) -> np.ndarray:
         g = self.ns.grid
@@ -388,56 +402,54 @@ class CuttingRun:
         )
 
     def frozen_mask(self) -> np.ndarray:
-        """The particles the next chunk may skip (REST_SPEED_FRACTION above); none when
-        `physics.freeze` is off.
+        """The particles the next chunk may skip (module note on freezing); none when
+        `physics.freeze` is off, or with the MLS density re-initialisation on (it resets the
+        density of particles at rest too: a change the rest test cannot see).
 
-        A particle qualifies by its own state (far from the edge, at rest, elastic, and with
-        conduction cold), and is frozen only if no particle that does not qualify lies in its
+        A particle qualifies by its own state (far from the edge and exactly at rest,
+        freezing.at_rest), and is frozen only if no particle that does not qualify lies in its
         3 × 3 cells (cells of side ≥ r_list, so every particle within r_list is looked at). A
-        frozen particle's own velocity is zero and its stress held, so it would go on
-        qualifying however its surroundings change; it is its active neighbours that say when
-        it must thaw: a wave arriving, or deformation spreading towards it, thaws the frozen
-        cells next to it at the next chunk boundary."""
+        frozen particle's own state is held, so it would go on qualifying however its
+        surroundings change; it is its active neighbours that say when it must thaw: a wave
+        arriving thaws the frozen cells next to it in the step it reaches them (the guard
+        band, freezing.py)."""
         s = self.state
-        if not self.freeze_on:
+        if not self.freeze_on or int(self.opts[st.O_REINIT]) > 0:
             return np.zeros(s.shape[1], dtype=bool)
         ex = self.tool[tl.T_CX]
         ahead = (s[f.X] < ex - self.freeze_distance) & (s[f.EPS_P] == 0.0)
         behind = (s[f.X] > ex + self.freeze_distance) & (s[f.Y0] < self.cut_line)
-        at_rest = s[f.VX] ** 2 + s[f.VY] ** 2 < self.rest_speed**2
-        qualifies = (ahead | behind) & at_rest & (s[f.EPS_P_RATE] == 0.0)
-        if self.thermal == THERMAL_CONDUCTION:
-            qualifies &= np.abs(self.temp - self.mat[mp.T_ROOM]) < REST_TEMPERATURE_K
-        g = self.ns.grid
-        nx, ny = int(g[neighbours.G_NX]), int(g[neighbours.G_NY])
-        cx, cy = neighbours.cell_columns_rows(s, g)
-        busy = np.zeros((ny + 2, nx + 2), dtype=bool)  # cells holding a particle that moves
-        busy[cy[~qualifies] + 1, cx[~qualifies] + 1] = True
-        near_busy = np.zeros_like(busy)
-        for oy in (-1, 0, 1):
-            for ox in (-1, 0, 1):
-                near_busy[1:-1, 1:-1] |= busy[1 + oy : ny + 1 + oy, 1 + ox : nx + 1 + ox]
-        return qualifies & ~near_busy[cy + 1, cx + 1]
+        at_rest = rest_mask(s, self.work, self.temp, self.mat, self.opts)
+        qualifies = (ahead | behind) & at_rest
+        return qualifies & ~near_cells(~qualifies, *self._cells())
 
-    def _reorder(self) -> None:
+    def _cells(self) -> tuple[np.ndarray, np.ndarray, int, int]:
+        """(cell column, cell row of each particle, columns, rows) of the neighbour grid."""
+        g = self.ns.grid
+        cx, cy = neighbours.cell_columns_rows(self.state, g)
+        return cx, cy, int(g[neighbours.G_NX]), int(g[neighbours.G_NY])
+
+    def _reorder(self, thaw_only: bool = False) -> None:
         """Sort the particles by cell, the frozen ones last (work too: a frozen particle's
-        σ/ρ² and R stay those of its last active step)."""
+        σ/ρ² and R stay those of its last active step), and mark the guard band. `thaw_only`
+        (after chunk.THAW): keep frozen only what was frozen and still may be."""
         frozen = self.frozen_mask()
+        if thaw_only:
+            frozen &= np.arange(frozen.size) >= self.n_active
         perm = cell_order(self.state, self.ns.grid, frozen)
         self.n_active = int(frozen.size - np.count_nonzero(frozen))
         self.state[:] = self.state[:, perm]
         self.work[:] = self.work[:, perm]
         self.penetration[:] = self.penetration[perm]
-        # a frozen particle does not move, so it must not carry a velocity either: its
-        # neighbours' velocity gradient would integrate a strain rate |v|/dx for as long as it
-        # stays frozen (|v| < REST_SPEED_FRACTION · v_c, the kinetic energy dropped is below
-        # 1e-6 of m v_c²/2 per particle)
-        self.state[f.VX, self.n_active :] = 0.0
-        self.state[f.VY, self.n_active :] = 0.0
         if self.thermal != THERMAL_OFF:
             self.temp[:] = self.temp[perm]
         if self.damage_on:
             self.dmg[:] = self.dmg[perm]
+        if self.n_active == frozen.size:
+            self.guard = no_guard()
+        else:
+            band = guard_band(frozen[perm], *self._cells())
+            self.guard = np.flatnonzero(band).astype(np.int64)
 
     def _contact_temperature(self) -> float:
         if self.thermal == THERMAL_OFF:

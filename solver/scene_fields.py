@@ -137,11 +137,13 @@ FIELDS: dict[str, Field] = {
         "number", 0.3, 0.05, 0.5, "the CFL number must lie in 0.05–0.5 for a stable explicit step"
     ),
     "physics.eos": Field("choice", "linear", choices=("linear", "mie_gruneisen")),
-    # off by default (issue #6): with the conservative criterion (aead117) it saves ~2 % and
-    # still moves the result: A2024 draft F_c +0.15 % (scatter ±1.2 %), but the default
-    # Ti6Al4V draft cut F_c +5.6 % (±1.5 %), F_t +26 % (±3.5 %) (2026-12-13, ensembles of
-    # jittered runs, docs/performance.md "Leaving work out"). The particle lost on L9 row 1
-    # with it on was not its doing (docs/stability.md). Opt in with "physics": {"freeze": true}.
+    # off by default (issue #6): since session 24 it freezes only particles exactly at rest
+    # and thaws them in the step a disturbance reaches them (solver/freezing.py), so a run
+    # with it on is the run without it (the default Ti6Al4V draft cut to the last bit on four
+    # seeds, the A2024 one to a rounding on three); but an undamped workpiece never comes back
+    # to rest, so it skips only the far field while the tool approaches: ~0.4 % of the
+    # particle-steps, no time saved that a timing can see (docs/performance.md, "Freezing
+    # exactly at rest"). Opt in with "physics": {"freeze": true}.
     "physics.freeze": Field("bool", False),
     "output.snapshots": Field("snapshots", ("plastic_strain",), choices=SNAPSHOT_FIELDS),
     "output.vtk": Field("bool", False),

@@ -1,7 +1,11 @@
-"""`bench/savings.py --same-state` (issue #6): each switch it flips on one run is the scene's
-switch itself — the same entries of the step's options array, nothing else —, a flipped
-option takes its work out of the step, and a restored snapshot replays the same steps to the
-last bit. (The timings themselves are the host's, not tested.)"""
+"""`bench/savings.py` (issue #6): with `--same-state` each switch it flips on one run is the
+scene's switch itself — the same entries of the step's options array, nothing else —, a
+flipped option takes its work out of the step, and a restored snapshot replays the same steps
+to the last bit; the freezing comparison pairs each seed's arms and merges the runs of several
+outputs; the nudged arm moves the lattice by a rounding's size only. (The timings themselves
+are the host's, not tested.)"""
+
+import json
 
 import numpy as np
 import pytest
@@ -70,3 +74,58 @@ def test_a_restored_snapshot_replays_the_same_steps_bit_for_bit():
     cutting.timed_steps(run, 40)
     for a, b in zip(first, (run.state, run.work, run.clock, run.ledger, run.tool), strict=True):
         np.testing.assert_array_equal(a, b)
+
+
+def fake_run(arm, seed, fc, wall=10.0):
+    return {"arm": arm, "freeze": arm == "on", "seed": seed, "fc_n_per_mm": fc,
+            "ft_n_per_mm": 0.5 * fc, "ra_um": 1.0, "chip_mm": 0.2, "wall_s": wall}  # fmt: skip
+
+
+def test_the_freezing_arms_are_paired_seed_by_seed_and_merged(tmp_path, capsys):
+    sv = load("savings")
+    runs = {
+        "on": [fake_run("on", 0, 101.0, 9.0), fake_run("on", 1, 99.0, 9.0)],
+        "off": [fake_run("off", 0, 100.0), fake_run("off", 1, 100.0)],
+        "nudged": [fake_run("nudged", 0, 98.0), fake_run("nudged", 1, 103.0)],
+    }
+    out = sv.freezing_summary(runs, None, "default", "draft")
+    on = out["paired"]["on"]["fc_n_per_mm"]
+    assert on["per_seed_pct"] == pytest.approx([1.0, -1.0])
+    assert on["mean_abs_pct"] == pytest.approx(1.0)  # the means agree, the pairs do not
+    assert out["diff_pct"]["fc_n_per_mm"] == pytest.approx(0.0)
+    assert out["paired"]["nudged"]["fc_n_per_mm"]["mean_abs_pct"] == pytest.approx(2.5)
+    assert out["time_saved_pct"] == pytest.approx(10.0)
+    # a run that stopped has no pair; the other seed's pair stands
+    runs["off"][1] = {"arm": "off", "freeze": False, "seed": 1, "diagnosis": {"check": "nan"}}
+    assert sv.paired(runs, "on")["seeds"] == [0]
+    # --merge: the runs of two --json outputs, summarised as one ensemble
+    runs["off"][1] = fake_run("off", 1, 100.0)
+    for k, seed in enumerate((0, 1)):
+        part = {arm: [r for r in rs if r["seed"] == seed] for arm, rs in runs.items()}
+        fz = {"scene": "default", "tier": "draft", "runs": part}
+        (tmp_path / f"{k}.json").write_text("noise\n" + json.dumps({"freezing": fz}) + "\n")
+    assert sv.main(["--merge", str(tmp_path / "0.json"), str(tmp_path / "1.json"), "--json"]) == 0
+    merged = json.loads(capsys.readouterr().out.strip().splitlines()[-1])["freezing"]
+    assert merged["seed_list"] == [0, 1]
+    assert merged["paired"]["on"]["fc_n_per_mm"]["per_seed_pct"] == pytest.approx([1.0, -1.0])
+
+
+def test_the_nudged_arm_moves_the_lattice_by_a_rounding_only():
+    sv = load("savings")
+    from solver.workpiece import lattice
+
+    dx = 1e-5
+    state = lattice(40 * dx, 20 * dx, dx, 4430.0, 3)
+    before = state.copy()
+    sv.nudge_lattice(state, dx, seed=0)
+    moved = np.abs(state[[f.X, f.Y]] - before[[f.X, f.Y]])
+    free = before[f.FIXED] == 0.0
+    assert (before[f.FIXED] != 0.0).any() and np.all(moved[:, ~free] == 0.0)
+    ulp = np.spacing(np.abs(before[[f.X, f.Y]]).max())  # the sum itself rounds
+    assert np.mean(moved[:, free] > 0.0) > 0.9 and moved.max() <= sv.NUDGE_DX * dx + ulp
+    assert sv.NUDGE_DX * dx < 1e-4 * np.abs(before[f.X]).max()  # far below the lattice jitter
+    other = before.copy()
+    sv.nudge_lattice(other, dx, seed=1)
+    assert not np.array_equal(other, state)  # each seed its own nudge
+    with pytest.raises(SystemExit):
+        sv.main(["--only", "freeze", "--arms", "on,nudged"])  # off is what both are paired with

@@ -7,6 +7,7 @@ import numpy as np
 from solver import chunk as ch
 from solver import fields as f
 from solver import step as st
+from solver.freezing import no_guard
 from solver.packed import pair_buffer
 from tests.solver.bench_scripts import load
 
@@ -20,7 +21,7 @@ def test_the_timed_force_pass_is_the_half_pass():
         block.state, block.work, block.temp, block.dmg, ns.grid, ns.cell_start, ns.cell_count,
         ns.cell_particles, ns.particle_cell, *ns.lists(), block.mat, block.opts, block.tool,
         block.ledger, block.penetration, block.clock, np.inf, *(np.zeros(30) for _ in range(4)),
-        side, pair_buffer(block.state.shape[1]),
+        side, pair_buffer(block.state.shape[1]), no_guard(),
     )  # fmt: skip
     assert n == 30 and why == ch.BUFFER_FULL
     # the bar still flies at one velocity before the wall: stir it, so the pairs' terms

@@ -14,6 +14,7 @@ from solver import chunk as ch
 from solver import fields as f
 from solver import step as st
 from solver import threads
+from solver.freezing import no_guard
 from solver.packed import pair_buffer
 from solver.threads import CoreGauge
 from tests.solver.bench_scripts import load
@@ -95,7 +96,7 @@ def test_trajectory_does_not_depend_on_the_executing_threads():
                     block.state, block.work, block.temp, block.dmg, ns.grid, ns.cell_start,
                     ns.cell_count, ns.cell_particles, ns.particle_cell, *ns.lists(), block.mat,
                     block.opts, block.tool, block.ledger, block.penetration, block.clock, np.inf,
-                    *(b[done:] for b in buffers), side, pair_buffer(block.state.shape[1]),
+                    *(b[done:] for b in buffers), side, pair_buffer(block.state.shape[1]), no_guard(),
                 )  # fmt: skip
                 done += int(n)
                 assert why != ch.NEIGHBOUR_OVERFLOW or ns.grow()
