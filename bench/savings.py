@@ -16,7 +16,9 @@ judged: the difference of the means, with the scatter (sample std) of each ensem
 F_c, F_t, Ra, wall time, frozen share of particle-steps, and the differences. A run that stops
 with a diagnosis is reported as such and left out of the means.
 
-A chaotic chip does not repeat to 1 % under *any* change, however small: so each seed is also
+A chip flow amplifies any change, however small (on the default Ti6Al4V draft cut a 1e-12 dx
+nudge of the lattice moves F_c by 0.2 %, F_t 0.6 %, the chip thickness 2 %), and the seeds'
+scatter (±8 % in F_c) hides a systematic difference of a few per cent: so each seed is also
 compared in pairs. `--arms on,off,nudged` adds a third run per seed, freezing off with every
 free particle displaced by ±NUDGE_DX · dx (1e-12 dx: a few dozen roundings of a coordinate,
 what a reordered sum does to a run); per seed the paired difference on − off is set beside
