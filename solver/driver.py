@@ -70,7 +70,8 @@ PARALLEL_MIN_PARTICLES = 4000
 #       support and one chunk of tool travel;
 #   (2) exactly at rest: v, a and ∇v zero, not yielding and, with conduction, at room
 #       temperature (freezing.at_rest: the rates of such a particle among others at rest are
-#       exactly zero, so skipping it changes no bit of the result);
+#       exactly zero, so skipping it changes nothing: the result is the unfrozen run's, to
+#       the last bit or to the roundings of the sums' order — frozen particles go last);
 #   and (3) no particle within a cell (≥ r_list) of it fails (1)–(2): a frozen particle's own
 #       state cannot change, so its active neighbours decide (`frozen_mask`).
 # Those active neighbours are the guard band (freezing.py): the step in which one of them

@@ -6,8 +6,9 @@ velocity gradient are exactly zero, it is not yielding, and with conduction it i
 room temperature (`at_rest`). A particle at rest whose neighbours (everything within r_list)
 are all at rest too has rates that are exactly zero — the continuity, momentum, stress-rate,
 artificial-viscosity, XSPH and heat sums (physics.md §2–§3) are sums of terms in velocity
-differences, stresses and temperatures that do not change — so skipping it changes no bit of
-the result. The driver (driver.py, `CuttingRun.frozen_mask`) freezes such particles at
+differences, stresses and temperatures that do not change — so skipping it changes nothing
+but the order of the sums (frozen particles go last): the default Ti6Al4V draft cut comes out
+bit for bit, the A2024 one within 1e-7 %. The driver (driver.py, `CuttingRun.frozen_mask`) freezes such particles at
 a chunk boundary when they are also far from the edge (they cannot be touched by the tool
 within the chunk). A frozen particle's own state is held, so only its active neighbours can
 say when it must move again: the *guard band* (`guard_band`), the active particles within a
