@@ -267,13 +267,17 @@ class CuttingRun:
         for the rest of the chunk (the series keeps one sample rate whatever thaws)."""
         self.particle_updates += n_done * self.n_active
         self.particle_steps += n_done * self.state.shape[1]
-        if n_done > 0:
-            self._held.append([b[:n_done].copy() for b in self.buffers])
-        if hold or not self._held:
+        rows = [b[:n_done] for b in self.buffers]
+        if hold:
+            self._held.append([r.copy() for r in rows])  # the next call overwrites the buffers
             return
-        t, fc, ft, dt = (np.concatenate(rows) for rows in zip(*self._held, strict=True))
-        self._held = []
+        if self._held:
+            rows = [np.concatenate(c) for c in zip(*self._held, rows, strict=True)]
+            self._held = []
+        t, fc, ft, dt = rows
         n_rows = t.size
+        if n_rows == 0:
+            return
         self.dt_min = min(self.dt_min, float(dt.min()))
         self.dt_max = max(self.dt_max, float(dt.max()))
         for part in np.array_split(np.arange(n_rows), min(SAMPLES_PER_CHUNK, n_rows)):
