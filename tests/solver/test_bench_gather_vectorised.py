@@ -1,11 +1,11 @@
-"""`bench/gather_vectorised.py` (issue #7): its gather-only prototypes of the three pair passes
-compute what the solver's full-list passes compute, so that the times it prints compare the
+"""`bench/gather_vectorised.py` (issue #7): its vectorised full-list passes compute what the
+solver's full-list passes compute, so that the times it prints compare the
 same work. (The timings themselves are the benchmark's, not a test's.)"""
 
 from tests.solver.bench_scripts import load
 
 
-def test_the_prototypes_agree_with_the_solvers_full_list_passes_on_a_stirred_cut():
+def test_the_vectorised_passes_agree_with_the_solvers_full_list_passes_on_a_stirred_cut():
     gv = load("gather_vectorised")
     run, full = gv.prepare(ppc=4, threads=1)
     checks = gv.check(run, full)
@@ -17,19 +17,20 @@ def test_the_prototypes_agree_with_the_solvers_full_list_passes_on_a_stirred_cut
         assert checks[name] < 1e-12, (name, checks[name])
 
 
-def test_the_prototypes_helpers_are_the_solvers_own_compiled_with_the_numpy_error_model():
-    """The same Python function as the solver's helper, under Numba's "numpy" error model (the
-    solver's is the default "python"), and the same result where no divisor is zero."""
-    import numpy as np
-
-    from solver.xsph import xsph_weight
+def test_the_vectorised_force_pass_is_the_solvers_own_code_under_the_numpy_error_model():
+    """The force variant is st.force_pass's own Python code, with the helpers it calls (and
+    theirs) compiled again likewise; the solver's own stay on Numba's default model."""
+    from solver import step as st
+    from solver.artificial_viscosity import monaghan_pi
 
     gv = load("gather_vectorised")
-    again = gv.xsph_weight
-    assert again.py_func is xsph_weight.py_func
+    again = gv.force_gather
+    assert again.py_func.__code__ is st.force_pass.py_func.__code__
     assert again.targetoptions["error_model"] == "numpy"
-    assert xsph_weight.targetoptions.get("error_model", "python") == "python"
-    rho = np.linspace(4000.0, 4500.0, 7)
-    got = [again(0.5, r, 0.3) for r in rho]
-    want = [xsph_weight(0.5, r, 0.3) for r in rho]
-    assert got == want
+    helper = again.py_func.__globals__["monaghan_pi"]
+    assert helper.py_func.__code__ is monaghan_pi.py_func.__code__
+    assert helper.targetoptions["error_model"] == "numpy"
+    assert st.force_pass.targetoptions.get("error_model", "python") == "python"
+    assert st.force_pass.py_func.__globals__["monaghan_pi"] is monaghan_pi
+    args = (-3.0, 2e-12, 1.5e-6, 5000.0, 4430.0, 1.0, 2.0)
+    assert helper(*args) == monaghan_pi(*args)
