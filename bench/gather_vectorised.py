@@ -248,23 +248,16 @@ def full_passes(run, full, passes) -> tuple:
 def half_passes(run) -> tuple:
     """The solver's half-pair passes of `run` (what chunk.run_chunk calls), as callables."""
     s, w, o, ns = run.state, run.work, run.opts, run.ns
-    h, eps = o[st.O_H], o[st.O_ART_STRESS]
+    h, eps, pf = o[st.O_H], o[st.O_ART_STRESS], int(o[st.O_PREFETCH])
+
+    def smoothing():
+        smoothed_artificial_stress(
+            s, w, run.side, run.pk, ns.nbr, ns.nnb, ns.nb_w, h, eps, True, -1, pf
+        )
+
     return (
         lambda: st.gradient_pass_half(s, w, run.side, run.pk, *ns.lists(), o),
-        lambda: smoothed_artificial_stress(
-            s,
-            w,
-            run.side,
-            run.pk,
-            ns.nbr,
-            ns.nnb,
-            ns.nb_w,
-            h,
-            eps,
-            True,
-            -1,
-            int(o[st.O_PREFETCH]),
-        ),  # fmt: skip
+        smoothing,
         lambda: st.force_pass_half(s, w, run.side, run.temp, *ns.lists()[2:], run.mat, o),
     )
 
@@ -353,7 +346,7 @@ def main(argv=None) -> int:
                 {
                     "cases": cases,
                     "machine": platform.node(),
-                    "cpu": cutting_cpu(),
+                    "cpu": cpu_model(),
                     "date": datetime.now(UTC).isoformat(timespec="seconds"),
                     "command": "python bench/gather_vectorised.py "
                     + " ".join(argv or sys.argv[1:]),
@@ -363,7 +356,8 @@ def main(argv=None) -> int:
     return 0
 
 
-def cutting_cpu() -> str:
+def cpu_model() -> str:
+    """/proc/cpuinfo's model name (the platform's processor string elsewhere)."""
     try:
         with open("/proc/cpuinfo") as fh:
             for line in fh:
